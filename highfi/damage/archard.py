@@ -24,6 +24,18 @@ p <= 0.8 H, 0.2 < v_slip <= 0.7 m/s    30-40e-4    k3 = 35e-4
 p <= 0.8 H, v_slip > 0.7 m/s           1-10e-4     k4 = 5.5e-4
 =====================================  ==========  =================
 
+Jendel fitted a constant ``k`` to each region of scattered pin-on-disc
+data; the coefficients change over a range of pressure and slip velocity,
+not at a sharp line, and a step map makes the worn area jump tenfold when a
+patch's slip velocity crosses 0.2 or 0.7 m/s.  The map here blends
+neighbouring regions over a band around each boundary: from ``v / band`` to
+``v * band`` in slip velocity (``jendel_velocity_band``, 1.5 by default) and
+from ``0.8 H / band`` to ``0.8 H * band`` in pressure
+(``jendel_pressure_band``, 1.1), with a smoothstep weight in the logarithm
+of the velocity or pressure; ``k`` is linear in that weight between the two
+regions' coefficients.  Away from the bands the coefficients are Jendel's;
+bands of 1 give his step map.
+
 Lubrication scales ``k``: ``"dry"`` 1, ``"wet"`` (natural wet rail) 1/4,
 ``"greased"`` (a greased flange contact) 1/500 by default, a value within the
 published 1/10 to 1/800 (``DamageParameters.lubrication_*``).
@@ -69,19 +81,41 @@ def _jendel_table(params: DamageParameters, lubrication: str) -> np.ndarray:
     return np.array([params.jendel_k1 * scale, params.jendel_k2 * scale,
                      params.jendel_k3 * scale, params.jendel_k4 * scale,
                      params.jendel_pressure_ratio, params.jendel_v1_m_per_s,
-                     params.jendel_v2_m_per_s])
+                     params.jendel_v2_m_per_s, math.log(params.jendel_pressure_band),
+                     math.log(params.jendel_velocity_band)])
+
+
+@njit(cache=True)
+def _upper_weight(x, boundary, log_band):
+    """Weight of the region above ``boundary`` at ``x``: 0 below ``boundary / band``,
+    1 above ``boundary * band``, a smoothstep in ``log x`` between; a step
+    (1 only for ``x > boundary``) when ``log_band`` is 0."""
+    if log_band <= 0.0:
+        return 1.0 if x > boundary else 0.0
+    if x <= 0.0:
+        return 0.0
+    u = 0.5 * (math.log(x / boundary) / log_band + 1.0)
+    if u <= 0.0:
+        return 0.0
+    if u >= 1.0:
+        return 1.0
+    return u * u * (3.0 - 2.0 * u)
 
 
 @njit(cache=True)
 def _jendel_k(p, v, hardness, table):
-    """Jendel's wear coefficient for one cell; ``table`` from ``_jendel_table``."""
-    if p > table[4] * hardness:
-        return table[0]
-    if v <= table[5]:
-        return table[1]
-    if v <= table[6]:
-        return table[2]
-    return table[3]
+    """Jendel's wear coefficient for one cell, regions blended over their
+    boundary bands; ``table`` from ``_jendel_table``."""
+    # The two velocity bands do not overlap: past the second boundary's band
+    # start, the first boundary's weight is 1.
+    w = _upper_weight(v, table[6], table[8])
+    if w > 0.0:
+        k = (1.0 - w) * table[2] + w * table[3]
+    else:
+        w = _upper_weight(v, table[5], table[8])
+        k = (1.0 - w) * table[1] + w * table[2]
+    w = _upper_weight(p, table[4] * hardness, table[7])
+    return (1.0 - w) * k + w * table[0]
 
 
 @njit(cache=True)
@@ -105,8 +139,9 @@ def archard_strip_depth(pressure, slip_x, slip_y, dx, speed, hardness, table, de
         Rolling speed [m/s], for the slip velocity of the wear map.
     hardness : float
         Hardness of the wearing body [Pa].
-    table : ndarray, shape (7,)
-        ``k1..k4`` (lubrication applied), pressure ratio, ``v1``, ``v2`` [m/s].
+    table : ndarray, shape (9,)
+        ``k1..k4`` (lubrication applied), pressure ratio, ``v1``, ``v2`` [m/s],
+        and the logarithms of the pressure and velocity bands.
     depth : ndarray, shape (ny,)
         Output: wear depth per strip [m].
     """
@@ -144,7 +179,8 @@ def jendel_wear_coefficient(p_Pa, v_slip_m_per_s, hardness_Pa, lubrication="dry"
     float or ndarray
         ``k`` [-], broadcast shape of the inputs: ``k1`` where
         ``p > 0.8 H``, else ``k2`` / ``k3`` / ``k4`` for ``v <= 0.2``,
-        ``0.2 < v <= 0.7``, ``v > 0.7`` m/s (Jendel, Wear 253, 2002).
+        ``0.2 < v <= 0.7``, ``v > 0.7`` m/s (Jendel, Wear 253, 2002), blended
+        between regions within the boundary bands (module notes).
     """
     f = "jendel_wear_coefficient"
     p = real_array(f, "p_Pa", p_Pa, 0.0, unit="Pa")

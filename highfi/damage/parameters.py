@@ -59,6 +59,14 @@ class DamageParameters:
     jendel_v2_m_per_s: float = _param(0.7, "m/s",
                                       f"{_JENDEL}: second slip-velocity boundary",
                                       lo=0.0, lo_open=True)
+    jendel_velocity_band: float = _param(1.5, "-",
+                                         "magicwear's choice: each slip-velocity boundary is "
+                                         "blended over [v/band, v*band]; 1 gives Jendel's step "
+                                         "map", lo=1.0)
+    jendel_pressure_band: float = _param(1.1, "-",
+                                         "magicwear's choice: the seizure boundary is blended "
+                                         "over [0.8 H/band, 0.8 H*band]; 1 gives Jendel's step "
+                                         "map", lo=1.0)
     lubrication_wet: float = _param(0.25, "-",
                                     "Jendel, Wear 253 (2002): natural wet rail about 1/4 of dry "
                                     "(field vs pin-on-disc tests)", lo=0.0, hi=1.0,
@@ -156,6 +164,11 @@ class DamageParameters:
             if not getattr(self, low) < getattr(self, high):
                 raise ValueError(f"DamageParameters: {low} must be < {high}, got "
                                  f"{getattr(self, low)!r} >= {getattr(self, high)!r}")
+        if not self.jendel_v1_m_per_s * self.jendel_velocity_band \
+                < self.jendel_v2_m_per_s / self.jendel_velocity_band:
+            raise ValueError("DamageParameters: jendel_velocity_band must keep the two "
+                             "slip-velocity bands apart (v1 * band < v2 / band), got "
+                             f"{self.jendel_velocity_band!r}")
 
     def to_json(self, indent: int | None = 2) -> str:
         """The parameter values as a JSON object (field name -> number)."""
