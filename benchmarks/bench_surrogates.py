@@ -2,28 +2,35 @@
 
 On the converged rows of a DOE dataset (default: the shipped 2000-scenario
 ``datasets/reference_lhs_2000.parquet`` of the default space), a seeded 80/20
-split:
+split.  The held-out 20 % are the test rows of every model.  Each model is
+fitted twice where it can be:
 
-- accuracy per target on the held-out rows: R² in the target's units and on
-  the transformed scale (log worn area, asinh crack growth, ...), for the
-  degree-2 polynomial (the literature's response surface), the neural ensembles
-  and scikit-learn's ``GaussianProcessRegressor`` (anisotropic RBF plus white
-  noise, fitted on the transformed targets with the models' own encoding of the
-  inputs);
-- fit time and batch predict time of each;
-- batch throughput (rows/s) on 1 M query rows and single-row latency of the
-  polynomial and the network, as estimators and as the prediction-only models
-  the planner loads (``surrogates.load(..., estimator=False)``).
+- on the 80 % (1600 scenarios): the polynomial, the network ensemble and
+  scikit-learn's ``GaussianProcessRegressor`` (anisotropic RBF plus white
+  noise, fitted on the transformed targets with the polynomial's encoding of
+  the inputs): the same rows for all three;
+- on the 80 % plus the scenarios of ``--extra`` (default: the shipped
+  ``datasets/reference_lhs_20000.parquet``, 20 000 scenarios of the same
+  space from another seed of the Latin hypercube): the polynomial and the
+  network.  A Gaussian process does not scale to 21 600 rows (its fit is
+  cubic in the rows).
 
-Two network ensembles: the shipped default model's configuration
-(:data:`NETWORK`, 128 x 3) and the same training with 64 x 64 layers (six
-times fewer multiply-adds per row: the throughput configuration).
+Reported: R² per target on the held-out rows, in the target's units and on
+the transformed scale (log worn area and T-gamma, asinh rates); fit and
+batch predict times; batch throughput (rows/s) on 1 M query rows and
+single-row latency of the polynomial and the network fitted on the larger
+set, as estimators and as the prediction-only models the planner loads
+(``surrogates.load(..., estimator=False)``).  The network is :data:`NETWORK`
+(three 64-wide layers, five members).
 
 Targets: the network R² >= 0.98 on log worn area and T-gamma, >= 0.95 on the
-damage index and crack growth (on a 2000-scenario dataset); throughput >= 1 M
-rows/s (polynomial) and >= 200 k rows/s (network); single-row latency < 1 ms.
+damage index and crack growth (held-out 20 % of a 2000-scenario dataset);
+throughput >= 1 M rows/s (polynomial) and >= 200 k rows/s (network); single-row
+latency < 1 ms.
 
-Run: ``python benchmarks/bench_surrogates.py [--data PARQUET]``
+Run: ``python benchmarks/bench_surrogates.py [--data PARQUET] [--extra PARQUET]``
+(about 15 minutes on 2 cores, most of it the network on 21 600 rows and the
+Gaussian process).
 """
 
 from __future__ import annotations
@@ -38,12 +45,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-DATA = Path(__file__).resolve().parents[1] / "datasets" / "reference_lhs_2000.parquet"
-#: The network ensemble's hyper-parameters (those of the shipped default model).
-NETWORK = dict(hidden=(128, 128, 128), epochs=2000, lr=1e-3, weight_decay=1e-3, batch_size=128,
+DATASETS = Path(__file__).resolve().parents[1] / "datasets"
+DATA = DATASETS / "reference_lhs_2000.parquet"
+EXTRA = DATASETS / "reference_lhs_20000.parquet"
+#: The network ensemble's hyper-parameters.
+NETWORK = dict(hidden=(64, 64, 64), epochs=2000, lr=2e-3, weight_decay=1e-3, batch_size=512,
                patience=150, ensemble=5)
-#: The same with two 64-wide layers.
-SMALL_NETWORK = {**NETWORK, "hidden": (64, 64)}
 TARGETS = ("wear_area_mm2", "tgamma_N", "di_per_axle", "crack_growth_mm_per_MGT",
            "natural_wear_mm_per_MGT", "fi_surf")
 
@@ -54,9 +61,27 @@ def timed(call):
     return value, time.perf_counter() - start
 
 
+def extra_training_rows(path: Path, dataset, inputs, held_out) -> pd.DataFrame:
+    """The converged rows of ``path``, checked to be of ``dataset``'s space and
+    to share no scenario with the held-out rows."""
+    import surrogates
+
+    extra = surrogates.read_dataset(path)
+    spec = lambda data: data.provenance.get("magicwear.doe", {}).get("spec_sha256")  # noqa: E731
+    if spec(extra) is None or spec(extra) != spec(dataset):
+        raise SystemExit(f"{path}: not a dataset of the same design space as the test data")
+    frame, _ = surrogates.valid_rows(extra.frame)
+    shared = frame[inputs].merge(held_out[inputs], how="inner")
+    if len(shared):
+        raise SystemExit(f"{path}: {len(shared)} scenarios are also held-out test rows")
+    return frame
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=DATA)
+    parser.add_argument("--extra", type=Path, default=EXTRA,
+                        help="more training scenarios of the same space")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
 
@@ -68,26 +93,34 @@ def main() -> None:
     dataset = surrogates.read_dataset(args.data)
     frame, dropped = surrogates.valid_rows(dataset.frame)
     inputs = [c for c in dataset.inputs if c in frame.columns]
-    X, y = frame[inputs], frame[list(TARGETS)]
     train, test = surrogates.split(len(frame), 0.2, args.seed)
-    X_train, X_test = X.iloc[train], X.iloc[test]
-    y_train, y_test = y.iloc[train], y.iloc[test]
+    X_train, X_test = frame[inputs].iloc[train], frame[inputs].iloc[test]
+    y_train, y_test = frame[list(TARGETS)].iloc[train], frame[list(TARGETS)].iloc[test]
+    extra = extra_training_rows(args.extra, dataset, inputs, X_test)
+    X_large = pd.concat([X_train, extra[inputs]], ignore_index=True)
+    y_large = pd.concat([y_train, extra[list(TARGETS)]], ignore_index=True)
     print(f"machine: {os.cpu_count()} cores; {args.data.name}: {len(frame)} rows "
-          f"({dropped} dropped), {len(train)} train / {len(test)} held out, seed {args.seed}")
+          f"({dropped} dropped), {len(train)} train / {len(test)} held out, seed {args.seed}; "
+          f"{args.extra.name}: {len(extra)} more training rows")
 
-    models = {"poly (degree 2)": surrogates.PolynomialSurrogate(degree=2),
-              "neural 128x3": surrogates.NeuralSurrogate(seed=args.seed, **NETWORK),
-              "neural 64x64": surrogates.NeuralSurrogate(seed=args.seed, **SMALL_NETWORK)}
+    small, large = f"{len(train)} rows", f"{len(X_large)} rows"
+    models = {("poly (degree 2)", small): surrogates.PolynomialSurrogate(degree=2),
+              ("neural 64x3", small): surrogates.NeuralSurrogate(seed=args.seed, **NETWORK),
+              ("poly (degree 2)", large): surrogates.PolynomialSurrogate(degree=2),
+              ("neural 64x3", large): surrogates.NeuralSurrogate(seed=args.seed, **NETWORK)}
     scores, timings = {}, {}
-    for name, model in models.items():
-        _, fit_s = timed(lambda: model.fit(X_train, y_train))
+    for (name, rows), model in models.items():
+        X_fit, y_fit = (X_train, y_train) if rows == small else (X_large, y_large)
+        _, fit_s = timed(lambda: model.fit(X_fit, y_fit))
         pred, predict_s = timed(lambda: model.predict(X_test))
-        scores[name] = surrogates.metrics(y_test.to_numpy(), pred, model.transforms_, list(TARGETS))
-        timings[name] = (fit_s, predict_s)
+        scores[f"{name}, {rows}"] = surrogates.metrics(y_test.to_numpy(), pred,
+                                                       model.transforms_, list(TARGETS))
+        timings[f"{name}, {rows}"] = (fit_s, predict_s)
+        print(f"  fitted {name} on {rows} in {fit_s:.1f} s", flush=True)
 
     # The Gaussian process sees the inputs as the polynomial encodes them and
     # learns the transformed, standardised targets.
-    poly = models["poly (degree 2)"]
+    poly = models[("poly (degree 2)", small)]
     encode = lambda frame_: poly._encode(*poly._inputs(frame_, fitting=False)[:2])  # noqa: E731
     Z_train, Z_test = encode(X_train), encode(X_test)
     T_train = np.column_stack([tr.forward(y_train[name].to_numpy())
@@ -99,9 +132,9 @@ def main() -> None:
     _, fit_s = timed(lambda: gp.fit(Z_train, (T_train - mean) / scale))
     T_pred, predict_s = timed(lambda: gp.predict(Z_test) * scale + mean)
     pred = np.column_stack([tr.inverse(T_pred[:, j]) for j, tr in enumerate(poly.transforms_)])
-    scores["gaussian process"] = surrogates.metrics(y_test.to_numpy(), pred, poly.transforms_,
-                                                    list(TARGETS))
-    timings["gaussian process"] = (fit_s, predict_s)
+    scores[f"gaussian process, {small}"] = surrogates.metrics(y_test.to_numpy(), pred,
+                                                              poly.transforms_, list(TARGETS))
+    timings[f"gaussian process, {small}"] = (fit_s, predict_s)
 
     table = pd.DataFrame({name: score["r2_transformed"] for name, score in scores.items()})
     units = pd.DataFrame({name: score["r2"] for name, score in scores.items()})
@@ -112,13 +145,15 @@ def main() -> None:
     print(units.round(3).to_string())
     print("\nfit and predict times (held-out rows):")
     for name, (fit_s, predict_s) in timings.items():
-        print(f"  {name:18s} fit {fit_s:7.2f} s   predict {predict_s * 1e3:8.2f} ms")
+        print(f"  {name:30s} fit {fit_s:7.2f} s   predict {predict_s * 1e3:8.2f} ms")
 
-    big = X.sample(1_000_000, replace=True, random_state=args.seed).reset_index(drop=True)
+    big = X_large.sample(1_000_000, replace=True, random_state=args.seed).reset_index(drop=True)
     one = X_test.iloc[[0]]
     print("\nthroughput on 1 M rows (median of 3) and single-row latency (median of 50):")
     with tempfile.TemporaryDirectory() as folder:
-        for name, model in models.items():
+        for (name, rows), model in models.items():
+            if rows != large:
+                continue
             surrogates.save(model, Path(folder) / name)
             predictor = surrogates.load(Path(folder) / name, estimator=False)
             for label, answerer in (("estimator", model), ("prediction-only", predictor)):
@@ -128,6 +163,7 @@ def main() -> None:
                                             for _ in range(50))
                 print(f"  {name:18s} {label:16s} {len(big) / batch_s / 1e6:6.2f} M rows/s   "
                       f"single row {latency * 1e3:6.3f} ms")
+
 
 if __name__ == "__main__":
     main()

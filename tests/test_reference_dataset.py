@@ -1,7 +1,8 @@
 """The shipped reference datasets: complete, stratified, every vehicle preset, no lost rows.
 
 ``reference_lhs_1000`` trains the default model; ``reference_lhs_2000`` (another
-seed) is the accuracy benchmark's dataset (``benchmarks/bench_surrogates.py``)."""
+seed) is the accuracy benchmark's dataset (``benchmarks/bench_surrogates.py``) and
+``reference_lhs_20000`` (a third seed) its additional training scenarios."""
 
 from pathlib import Path
 
@@ -13,7 +14,8 @@ from highfi.vehicle import preset_names
 
 DATASETS = Path(__file__).resolve().parents[1] / "datasets"
 #: Shipped dataset -> (scenarios, seed of its Latin hypercube).
-REFERENCES = {"reference_lhs_1000.parquet": (1000, 1), "reference_lhs_2000.parquet": (2000, 2)}
+REFERENCES = {"reference_lhs_1000.parquet": (1000, 1), "reference_lhs_2000.parquet": (2000, 2),
+              "reference_lhs_20000.parquet": (20000, 3)}
 
 
 @pytest.fixture(scope="module", params=sorted(REFERENCES))
