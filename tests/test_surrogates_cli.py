@@ -83,6 +83,31 @@ def test_train_then_predict(dataset, tmp_path, capsys, kind, extra):
     assert "row 2: radius_m 20000 m outside" in error
 
 
+def test_train_on_two_datasets_uses_the_rows_of_both(dataset, tmp_path, capsys):
+    path, frame = dataset
+    second = tmp_path / "more.parquet"
+    more = frame.iloc[:40].assign(radius_m=frame.radius_m.iloc[:40] * 1.01)
+    more.drop(columns="di_per_axle").to_parquet(second)     # no DOE metadata, no DI column
+    out = tmp_path / "model"
+    args = ["train", "--data", str(path), str(second), "--targets", "wear_area_mm2",
+            "--inputs", "radius_m", "speed_kmh", "vehicle", "--kind", "poly", "--out", str(out)]
+    assert main(args) == 0
+    printed = capsys.readouterr().out
+    # 117 usable rows of the first file and 37 of the second (its rows 5-7 failed too).
+    assert f"{path} + {second}: 154 rows used, 6 dropped" in printed
+    assert f"note: by their metadata, {second} and {path} are not samples of one design space" \
+        in printed
+    card = json.loads((out / "model.json").read_text())
+    assert card["training"]["rows"] == card["metrics"]["held_out"]["n_train"] == 123
+    assert card["training"]["provenance"]["magicwear.doe"]["seed"] == 4
+    assert [d["path"] for d in card["training"]["provenance"]["additional_datasets"]] == [
+        str(second)]
+    # A target the second file lacks is named with that file.
+    assert main(["train", "--data", str(path), str(second), "--targets", "di_per_axle",
+                 "--kind", "poly", "--out", str(tmp_path / "m2")]) == 2
+    assert f"target column di_per_axle not in {second}" in capsys.readouterr().err
+
+
 def test_train_with_tuning(dataset, tmp_path, capsys):
     path, _ = dataset
     url = f"sqlite:///{tmp_path / 'study.db'}"

@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 import surrogates  # its submodules (scikit-learn, torch) load when a command uses them
 
@@ -18,7 +19,9 @@ def add_parser(subparsers) -> None:
         description="Fit a surrogate to the converged, error-free rows of a Parquet dataset "
                     "(from `magicwear doe run`), print its accuracy on a seeded held-out share "
                     "of the rows and save the model (fitted on the remaining rows) as a folder.")
-    parser.add_argument("--data", type=Path, required=True, help="Parquet dataset")
+    parser.add_argument("--data", type=Path, nargs="+", required=True, metavar="PARQUET",
+                        help="Parquet dataset; several are trained on together (the rows of "
+                             "all, the held-out share drawn from all)")
     parser.add_argument("--targets", nargs="+", required=True, metavar="COLUMN",
                         help="output columns to model")
     parser.add_argument("--kind", choices=KINDS, required=True,
@@ -70,17 +73,16 @@ def build_model(args):
 
 
 def run(args) -> int:
-    dataset = surrogates.read_dataset(args.data)
-    frame = dataset.frame
+    datasets = [surrogates.read_dataset(path) for path in args.data]
+    dataset, source = datasets[0], " + ".join(str(path) for path in args.data)
     inputs = list(args.inputs or dataset.inputs)
     if not inputs:
-        raise ValueError(f"--inputs is needed: the metadata of {args.data} names no input columns")
-    for role, names in (("input", inputs), ("target", args.targets)):
-        missing = [name for name in names if name not in frame.columns]
-        if missing:
-            known = dataset.outputs if role == "target" and dataset.outputs else list(frame.columns)
-            raise ValueError(f"{role} column {', '.join(missing)} not in {args.data} "
-                             f"(available: {', '.join(map(str, known))})")
+        raise ValueError(f"--inputs is needed: the metadata of {args.data[0]} names no input "
+                         "columns")
+    for path, data in zip(args.data, datasets):
+        _check_columns(path, data, inputs, args.targets)
+    frame = pd.concat([data.frame for data in datasets], ignore_index=True) \
+        if len(datasets) > 1 else dataset.frame
     overlap = sorted(set(inputs) & set(args.targets))
     if overlap:
         raise ValueError(f"column {', '.join(overlap)} cannot be both an input and a target")
@@ -89,14 +91,18 @@ def run(args) -> int:
         bad = int((~np.isfinite(frame[name].to_numpy(dtype=float))).sum())
         if bad:
             raise ValueError(f"target column {name} holds {bad} NaN or infinite values")
-    print(f"{args.data}: {len(frame)} rows used, {dropped} dropped (not converged or with an error)")
+    print(f"{source}: {len(frame)} rows used, {dropped} dropped (not converged or with an error)")
+    for path, data in zip(args.data[1:], datasets[1:]):
+        if _spec_sha256(data) is None or _spec_sha256(data) != _spec_sha256(dataset):
+            print(f"note: by their metadata, {path} and {args.data[0]} are not samples of one "
+                  "design space; the model's domain is that of their rows")
     for name, values in _design_choices(dataset, inputs).items():
         absent = [v for v in values if v not in set(frame[name].astype(str))]
         if absent:
             print(f"note: {name} {', '.join(absent)} of the design space absent from the "
                   "training rows: such queries will be outside the model's domain")
     if len(frame) < 10:
-        raise ValueError(f"{args.data}: only {len(frame)} usable rows; at least 10 are needed")
+        raise ValueError(f"{source}: only {len(frame)} usable rows; at least 10 are needed")
     train, test = surrogates.split(len(frame), args.test_fraction, args.seed)
     X, y = frame[inputs].reset_index(drop=True), frame[args.targets].reset_index(drop=True)
     model = build_model(args)
@@ -119,10 +125,30 @@ def run(args) -> int:
                             "targets": metrics}, "dropped_rows": dropped}
     if tuning:
         metrics["tuning"] = tuning
-    surrogates.save(model, args.out, metrics=metrics,
-         provenance={"path": str(args.data), **dataset.provenance})
+    provenance = {"path": str(args.data[0]), **dataset.provenance}
+    if len(datasets) > 1:
+        provenance["additional_datasets"] = [{"path": str(path), **data.provenance}
+                                             for path, data in zip(args.data[1:], datasets[1:])]
+    surrogates.save(model, args.out, metrics=metrics, provenance=provenance)
     print(f"saved to {args.out}")
     return 0
+
+
+def _check_columns(path, dataset, inputs, targets) -> None:
+    """One-line errors for input or target columns that ``dataset`` lacks."""
+    for role, names in (("input", inputs), ("target", targets)):
+        missing = [name for name in names if name not in dataset.frame.columns]
+        if missing:
+            known = dataset.outputs if role == "target" and dataset.outputs \
+                else list(dataset.frame.columns)
+            raise ValueError(f"{role} column {', '.join(missing)} not in {path} "
+                             f"(available: {', '.join(map(str, known))})")
+
+
+def _spec_sha256(dataset):
+    """The hash of the design-space spec the dataset's DOE metadata names (None if none)."""
+    doe = dataset.provenance.get("magicwear.doe", {})
+    return doe.get("spec_sha256") if isinstance(doe, dict) else None
 
 
 def _design_choices(dataset, inputs) -> dict:
