@@ -109,8 +109,23 @@ def _query_columns(network) -> dict[str, np.ndarray]:
     }
 
 
+#: The surrogate targets the risk needs, for both rails (``low_`` prefix on the low rail).
+RISK_TARGETS = ("crack_growth_mm_per_MGT", "natural_wear_mm_per_MGT", "di_per_axle", "fi_surf",
+                "tgamma_N")
+
+
 def _rail_column(name: str, rail: str) -> str:
     return name if rail == "high" else f"low_{name}"
+
+
+def _check_targets(answers) -> None:
+    """A one-line error naming the risk targets a model does not answer."""
+    missing = [column for name in RISK_TARGETS for column in (name, _rail_column(name, "low"))
+               if column not in answers]
+    if missing:
+        raise ValueError(f"the model does not answer {', '.join(missing)}: the planner needs "
+                         f"{', '.join(RISK_TARGETS)} for both rails (train them with "
+                         "--targets, high and low_ rail)")
 
 
 def _predictions(model, queries: dict[str, np.ndarray]) -> Mapping[str, np.ndarray]:
@@ -150,6 +165,7 @@ def risk_columns(network, model, z: float = RISK_Z) -> dict[str, np.ndarray]:
     """
     queries = _query_columns(network)
     answers = _predictions(model, queries)
+    _check_targets(answers)
     rows = queries["row"]
     rail = np.asarray(network["rail"])
     n = len(rail)

@@ -118,3 +118,22 @@ def test_cli_rejects_a_bad_network_with_one_line(tmp_path, capsys):
     assert err.count("\n") == 1 and "radius_m" in err
     assert main(["risk", "--network", str(bad), "--skip-bad-rows", "--top", "1"]) == 0
     assert "2 invalid row(s) skipped" in capsys.readouterr().out
+
+
+class _HighRailOnly:
+    """A model answering the high rail's targets but none of the low rail's."""
+
+    def __init__(self, model):
+        self.model = model
+
+    def predict_frame(self, X, strict=False):
+        frame = self.model.predict_frame(X, strict=strict)
+        return frame[[c for c in frame.columns if not c.startswith("low_")]]
+
+
+def test_a_model_without_the_risk_targets_is_a_one_line_error(network, model):
+    with pytest.raises(ValueError, match=r"does not answer low_crack_growth_mm_per_MGT, "
+                                         r"low_natural_wear_mm_per_MGT, .*low_tgamma_N: the "
+                                         r"planner needs") as error:
+        curve_risk(network.head(4), _HighRailOnly(model))
+    assert "\n" not in str(error.value)
