@@ -67,8 +67,7 @@ def extra_training_rows(path: Path, dataset, inputs, held_out) -> pd.DataFrame:
     import surrogates
 
     extra = surrogates.read_dataset(path)
-    spec = lambda data: data.provenance.get("magicwear.doe", {}).get("spec_sha256")  # noqa: E731
-    if spec(extra) is None or spec(extra) != spec(dataset):
+    if extra.spec_sha256 is None or extra.spec_sha256 != dataset.spec_sha256:
         raise SystemExit(f"{path}: not a dataset of the same design space as the test data")
     frame, _ = surrogates.valid_rows(extra.frame)
     shared = frame[inputs].merge(held_out[inputs], how="inner")

@@ -38,6 +38,16 @@ class Dataset:
     provenance: dict = field(default_factory=dict)
     path: str = ""
 
+    @property
+    def spec_sha256(self) -> str | None:
+        """SHA-256 of the design-space spec the DOE metadata names; None without one.
+
+        Two datasets with the same value sample the same design space.
+        """
+        doe = self.provenance.get("magicwear.doe", {})
+        value = doe.get("spec_sha256") if isinstance(doe, dict) else None
+        return str(value) if value is not None else None
+
 
 def read_dataset(path) -> Dataset:
     """Read a Parquet dataset and its schema metadata.

@@ -9,6 +9,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+import surrogates
 from highfi.doe import info
 from highfi.vehicle import preset_names
 
@@ -51,3 +52,8 @@ def test_reference_dataset_covers_the_space_and_every_vehicle(reference):
             assert data[column].min() < low + width and data[column].max() > high - width
     heq = 1500.0 / (9.81 * 3.6 ** 2) * data.speed_kmh ** 2 / data.radius_m  # s V^2 / (g R)
     assert (heq - data.cant_mm <= 150 + 1e-6).all() and (data.cant_mm - heq <= 110 + 1e-6).all()
+
+
+def test_reference_datasets_sample_one_design_space():
+    hashes = {surrogates.read_dataset(DATASETS / name).spec_sha256 for name in REFERENCES}
+    assert len(hashes) == 1 and None not in hashes

@@ -26,8 +26,8 @@ p <= 0.8 H, v_slip > 0.7 m/s           1-10e-4     k4 = 5.5e-4
 
 Jendel fitted a constant ``k`` to each region of scattered pin-on-disc
 data; the coefficients change over a range of pressure and slip velocity,
-not at a sharp line, and a step map makes the worn area jump tenfold when a
-patch's slip velocity crosses 0.2 or 0.7 m/s.  The map here blends
+not at a sharp line, and a step map makes the worn area jump six- to
+sevenfold when a patch's slip velocity crosses 0.2 or 0.7 m/s.  The map here blends
 neighbouring regions over a band around each boundary: from ``v / band`` to
 ``v * band`` in slip velocity (``jendel_velocity_band``, 1.5 by default) and
 from ``0.8 H / band`` to ``0.8 H * band`` in pressure

@@ -93,7 +93,7 @@ def run(args) -> int:
             raise ValueError(f"target column {name} holds {bad} NaN or infinite values")
     print(f"{source}: {len(frame)} rows used, {dropped} dropped (not converged or with an error)")
     for path, data in zip(args.data[1:], datasets[1:]):
-        if _spec_sha256(data) is None or _spec_sha256(data) != _spec_sha256(dataset):
+        if data.spec_sha256 is None or data.spec_sha256 != dataset.spec_sha256:
             print(f"note: by their metadata, {path} and {args.data[0]} are not samples of one "
                   "design space; the model's domain is that of their rows")
     for name, values in _design_choices(dataset, inputs).items():
@@ -143,12 +143,6 @@ def _check_columns(path, dataset, inputs, targets) -> None:
                 else list(dataset.frame.columns)
             raise ValueError(f"{role} column {', '.join(missing)} not in {path} "
                              f"(available: {', '.join(map(str, known))})")
-
-
-def _spec_sha256(dataset):
-    """The hash of the design-space spec the dataset's DOE metadata names (None if none)."""
-    doe = dataset.provenance.get("magicwear.doe", {})
-    return doe.get("spec_sha256") if isinstance(doe, dict) else None
 
 
 def _design_choices(dataset, inputs) -> dict:
