@@ -24,6 +24,11 @@ from .transforms import TransformStack
 
 #: Per model, the constants :meth:`Predictor._derived` built, by name.
 _DERIVED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+#: Rows that :meth:`Predictor.predict` encodes, evaluates and carries back to
+#: the targets' units at a time: a large batch goes through in blocks, so each
+#: step's temporaries stay a few megabytes and are reused instead of being
+#: allocated (and first touched) afresh at the size of the whole batch.
+PREDICT_BLOCK = 32768
 
 
 def _is_numeric(column) -> bool:
@@ -219,12 +224,28 @@ class Predictor:
             test the domain: use :meth:`predict_frame` for that.
         """
         raw, cat, _ = self._predict_inputs(X)
-        Z = self._encode(raw, cat)
-        mean, std = self._outputs(*self._predict_core(Z, return_std))
+        mean, std = self._blockwise(raw, cat, return_std)
         if self._single_output:
             mean = mean[:, 0]
             std = None if std is None else std[:, 0]
         return (mean, std) if return_std else mean
+
+    def _blockwise(self, raw, cat, return_std):
+        """(mean, std or None) in target units of validated queries, in blocks of
+        :data:`PREDICT_BLOCK` rows."""
+        n = raw.shape[0]
+        if n <= PREDICT_BLOCK:
+            return self._outputs(*self._predict_core(self._encode(raw, cat), return_std))
+        mean = np.empty((n, len(self.target_names_)))
+        std = np.empty_like(mean) if return_std else None
+        for start in range(0, n, PREDICT_BLOCK):
+            rows = slice(start, start + PREDICT_BLOCK)
+            block_mean, block_std = self._outputs(
+                *self._predict_core(self._encode(raw[rows], cat[rows]), return_std))
+            mean[rows] = block_mean
+            if return_std:
+                std[rows] = block_std
+        return mean, std
 
     def predict_frame(self, X, strict=False) -> pd.DataFrame:
         """Predictions, their standard deviations and the domain test, as a table.

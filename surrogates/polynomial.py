@@ -84,7 +84,7 @@ class PolynomialSurrogate(PolynomialPredictor, BaseSurrogate):
         groups = [len(v) for v in self.categories_.values()]
         self.parent_, self.factor_, self.degrees_ = monomials(
             len(self.numeric_inputs_), groups, int(self.degree), bool(self.interactions))
-        F = features(Z, self.parent_, self.factor_, self.degrees_)
+        F = features(Z, self.parent_, self.factor_)
         self.feature_mean_ = F.mean(axis=0)
         std = F.std(axis=0)
         self.feature_scale_ = np.where(std > 0, std, 1.0)

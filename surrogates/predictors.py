@@ -145,15 +145,22 @@ def monomials(n_numeric: int, groups: list[int], degree: int, interactions: bool
         np.asarray(degrees, dtype=np.int64)
 
 
-def features(Z, parent, factor, degrees):
-    """Monomial features (without the constant), shape (n, len(parent))."""
+def features(Z, parent, factor):
+    """Monomial features (without the constant), shape (n, len(parent)).
+
+    Term ``k`` is term ``parent[k]`` (0: the constant) times encoded column
+    ``factor[k]``.  :func:`monomials` lists a parent's terms consecutively and
+    after it, so each run of terms sharing a parent is one product into a
+    contiguous block of columns.
+    """
     Z = np.asfortranarray(Z)
-    F = np.empty((Z.shape[0], len(parent) + 1), order="F")
+    n_terms = len(parent)
+    F = np.empty((Z.shape[0], n_terms + 1), order="F")
     F[:, 0] = 1.0
-    for d in range(1, int(degrees.max(initial=0)) + 1):
-        sel = np.flatnonzero(degrees == d)
-        if sel.size:
-            F[:, sel + 1] = F[:, parent[sel]] * Z[:, factor[sel]]
+    starts = np.flatnonzero(np.diff(parent, prepend=-1))
+    for start, end in zip(starts, np.append(starts[1:], n_terms)):
+        p = parent[start]
+        np.multiply(Z[:, factor[start:end]], F[:, p:p + 1], out=F[:, start + 1:end + 1])
     return F[:, 1:]
 
 
@@ -174,7 +181,7 @@ class PolynomialPredictor(Predictor):
         out = np.empty((Z.shape[0], self.coef_.shape[1]))
         for start in range(0, Z.shape[0], _POLYNOMIAL_CHUNK):
             block = Z[start:start + _POLYNOMIAL_CHUNK]
-            F = features(block, self.parent_, self.factor_, self.degrees_)
+            F = features(block, self.parent_, self.factor_)
             out[start:start + _POLYNOMIAL_CHUNK] = F @ self.coef_ + self.intercept_
         if not return_std:
             return out, None

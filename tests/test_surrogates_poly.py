@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from surrogates import PolynomialSurrogate, TargetTransform, choose_transform, make_transform
-from surrogates.predictors import monomials
+import surrogates._predictor
+from surrogates.predictors import features, monomials
 
 
 def _quadratic_frame(n=300, seed=0):
@@ -61,6 +62,33 @@ def test_monomials_skip_one_hot_powers_and_same_category_products():
     assert (deg3 == 3).sum() == 4          # a3, a2b, ab2, b3
     _, _, pure = monomials(2, [], 3, False)
     assert len(pure) == 6                  # a, b, a2, b2, a3, b3
+
+
+def test_features_are_the_products_of_each_terms_factors():
+    parent, factor, degrees = monomials(3, [2, 3], 3, True)
+    Z = np.random.default_rng(5).normal(size=(40, 8))
+    F = features(Z, parent, factor)
+    for k in range(len(parent)):
+        columns, term = [], k
+        while True:   # walk term k back to the constant through its parents
+            columns.append(factor[term])
+            if parent[term] == 0:
+                break
+            term = parent[term] - 1
+        assert len(columns) == degrees[k]
+        np.testing.assert_allclose(F[:, k], np.prod(Z[:, columns], axis=1), rtol=1e-14)
+
+
+def test_a_batch_in_blocks_answers_as_in_one_piece(monkeypatch):
+    X, y = _quadratic_frame()
+    model = PolynomialSurrogate(log_inputs=None).fit(X, y)
+    queries, _ = _quadratic_frame(100, seed=4)
+    mean, std = model.predict(queries, return_std=True)
+    monkeypatch.setattr(surrogates._predictor, "PREDICT_BLOCK", 7)
+    blocked_mean, blocked_std = model.predict(queries, return_std=True)
+    np.testing.assert_array_equal(blocked_mean, mean)
+    np.testing.assert_array_equal(blocked_std, std)
+    np.testing.assert_array_equal(model.predict(queries), mean)
 
 
 def test_cubic_degree_recovers_a_cubic():
