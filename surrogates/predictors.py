@@ -148,8 +148,8 @@ def monomials(n_numeric: int, groups: list[int], degree: int, interactions: bool
 def features(Z, parent, factor):
     """Monomial features (without the constant), shape (n, len(parent)).
 
-    Term ``k`` is term ``parent[k]`` (0: the constant) times encoded column
-    ``factor[k]``.  :func:`monomials` lists a parent's terms consecutively and
+    Term ``k`` is encoded column ``factor[k]`` times term ``parent[k] - 1``,
+    or times 1 where ``parent[k]`` is 0.  :func:`monomials` lists a parent's terms consecutively and
     after it, so each run of terms sharing a parent is one product into a
     contiguous block of columns.
     """
