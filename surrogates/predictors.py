@@ -149,9 +149,9 @@ def features(Z, parent, factor):
     """Monomial features (without the constant), shape (n, len(parent)).
 
     Term ``k`` is encoded column ``factor[k]`` times term ``parent[k] - 1``,
-    or times 1 where ``parent[k]`` is 0.  :func:`monomials` lists a parent's terms consecutively and
-    after it, so each run of terms sharing a parent is one product into a
-    contiguous block of columns.
+    or times 1 where ``parent[k]`` is 0.  :func:`monomials` lists a parent's
+    terms consecutively and after it, so each run of terms sharing a parent
+    is one product into a contiguous block of columns.
     """
     Z = np.asfortranarray(Z)
     n_terms = len(parent)
