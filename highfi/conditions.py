@@ -5,3 +5,10 @@ check them without loading the Numba kernels."""
 #: Lubrication states of the rail: ``dry``; ``wet`` (natural moisture, lower
 #: rail-top friction and wear); ``greased`` (gauge-face lubrication).
 LUBRICATION_STATES = ("dry", "wet", "greased")
+
+#: Normal-contact models of the damage patches: Hertz's ellipse from the
+#: curvatures at the contact point, or the non-Hertzian patch from the
+#: profiles' separation across it (:mod:`highfi.nonhertz`).
+NORMAL_MODELS = ("hertz", "non-hertzian")
+#: Tangential-contact models.
+TANGENTIAL_MODELS = ("fastsim",)

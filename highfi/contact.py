@@ -25,18 +25,83 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
+from highfi.conditions import NORMAL_MODELS, TANGENTIAL_MODELS
 from highfi.curving import creepages
-from highfi.fastsim import fastsim
-from highfi.geometry import FIELDS, SIDES, ContactGeometry
-from highfi.profiles import TAPE_CIRCLE_FROM_FLANGE_BACK_MM
+from highfi.fastsim import FastsimResult, fastsim, fastsim_on_strips
+from highfi.geometry import FIELDS, SEPARATION_COLUMN, SIDES, ContactGeometry
 from highfi.hertz import hertz_ellipse, relative_curvatures
+from highfi.nonhertz import SEPARATION_STEP_MM, nonhertzian_patch
+from highfi.profiles import TAPE_CIRCLE_FROM_FLANGE_BACK_MM
 
-__all__ = ["wheelset_contacts"]
+__all__ = ["wheelset_contacts", "contact_patch", "NORMAL_MODELS", "TANGENTIAL_MODELS"]
+
+
+
+def check_models(normal: str, tangential: str) -> None:
+    """Raise a one-line ValueError for an unknown normal or tangential model."""
+    if normal not in NORMAL_MODELS:
+        raise ValueError(f"normal must be one of {', '.join(NORMAL_MODELS)}, got {normal!r}")
+    if tangential not in TANGENTIAL_MODELS:
+        raise ValueError(f"tangential must be one of {', '.join(TANGENTIAL_MODELS)}, "
+                         f"got {tangential!r}")
+
+
+def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi: float,
+                  eta: float, phi: float, normal: str = "hertz", nx: int = 40, ny: int = 40,
+                  bound: str = "elliptic") -> tuple[FastsimResult, dict]:
+    """Normal and tangential solution of one loaded contact point.
+
+    Parameters
+    ----------
+    point : ndarray
+        One contact point of a contact-geometry row (:data:`highfi.geometry.FIELDS`
+        and the separation samples), as from :meth:`ContactGeometry.interpolate`.
+    normal_force_N, friction : float
+        Normal force [N] and coefficient of friction.
+    xi, eta, phi : float
+        Creepages [-, -, 1/m].
+    normal : {"hertz", "non-hertzian"}
+        Normal-contact model (:data:`NORMAL_MODELS`).
+    nx, ny : int
+        FASTSIM grid (cells per strip, strips).
+    bound : {"elliptic", "parabolic"}
+        Pressure of FASTSIM's traction bound.
+
+    Returns
+    -------
+    (FastsimResult, dict)
+        The tangential solution with the per-cell fields, and the patch:
+        ``a_mm``, ``b_mm`` (for a non-Hertzian patch the ellipse of the same
+        area and width), ``p0_MPa`` (peak pressure), ``patch_width_mm``,
+        ``patch_centre_mm`` (pressure centre along the contact plane from the
+        contact point), ``normal_converged``.
+    """
+    values = dict(zip(FIELDS, point[:len(FIELDS)]))
+    A, B, _ = relative_curvatures(values["contact_angle_rad"], values["rolling_radius_m"],
+                                  values["curvature_wheel_per_m"],
+                                  values["curvature_rail_per_m"])
+    if normal == "hertz":
+        patch = hertz_ellipse(A, B, normal_force_N)
+        a, b, p0 = float(patch.a), float(patch.b), float(patch.p0)
+        result = fastsim(a, b, normal_force_N, friction, xi, eta, phi, nx=nx, ny=ny, bound=bound)
+        return result, {"a_mm": a * 1e3, "b_mm": b * 1e3, "p0_MPa": p0 / 1e6,
+                        "patch_width_mm": 2e3 * b, "patch_centre_mm": 0.0,
+                        "normal_converged": True}
+    if normal != "non-hertzian":
+        raise ValueError(f"normal must be one of {', '.join(NORMAL_MODELS)}, got {normal!r}")
+    separation_m = np.asarray(point[SEPARATION_COLUMN:], dtype=float) * 1e-3
+    patch = nonhertzian_patch(separation_m, SEPARATION_STEP_MM * 1e-3, float(A), normal_force_N,
+                              ny=ny)
+    result = fastsim_on_strips(patch, friction, xi, eta, phi, nx=nx, bound=bound)
+    return result, {"a_mm": result.a * 1e3, "b_mm": result.b * 1e3, "p0_MPa": patch.p0 / 1e6,
+                    "patch_width_mm": patch.width * 1e3, "patch_centre_mm": patch.centre * 1e3,
+                    "normal_converged": patch.converged}
 
 
 def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N: float,
                       friction: float, yaw_rad: float = 0.0, radius_m: float = math.inf,
-                      nx: int = 40, ny: int = 40) -> pd.DataFrame:
+                      nx: int = 40, ny: int = 40, normal: str = "hertz",
+                      tangential: str = "fastsim") -> pd.DataFrame:
     """Geometry, Hertz patch and FASTSIM forces at every contact point.
 
     Parameters
@@ -56,15 +121,21 @@ def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N: 
         right, so that the left rail is the high rail.
     nx, ny : int
         FASTSIM grid.
+    normal : {"hertz", "non-hertzian"}
+        Normal-contact model (:data:`NORMAL_MODELS`, :func:`contact_patch`).
+    tangential : {"fastsim"}
+        Tangential-contact model (:data:`TANGENTIAL_MODELS`).
 
     Returns
     -------
     DataFrame
         One row per present contact point with the geometry columns, ``loaded``,
-        ``normal_force_N``, ``a_mm``, ``b_mm``, ``p0_MPa``, ``conformal``, the
-        creepages ``xi``, ``eta``, ``phi_per_m`` and the forces ``Fx_N``, ``Fy_N``,
-        ``Mz_Nm`` (zero for an unloaded second point), ``slip_fraction``.
+        ``normal_force_N``, ``a_mm``, ``b_mm``, ``p0_MPa``, ``patch_width_mm``,
+        ``conformal``, the creepages ``xi``, ``eta``, ``phi_per_m`` and the
+        forces ``Fx_N``, ``Fy_N``, ``Mz_Nm`` (zero for an unloaded second
+        point), ``slip_fraction``.
     """
+    check_models(normal, tangential)
     if not (math.isfinite(wheel_load_N) and wheel_load_N > 0):
         raise ValueError(f"wheel_load_N must be positive, got {wheel_load_N!r}")
     if not (0 < friction <= 1):
@@ -83,16 +154,15 @@ def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N: 
         for point in range(2):
             if row[side_index, point, 0] <= 0:
                 continue
-            values = dict(zip(FIELDS[1:], row[side_index, point, 1:]))
+            values = dict(zip(FIELDS[1:], row[side_index, point, 1:len(FIELDS)]))
             delta = values["contact_angle_rad"]
             r = values["rolling_radius_m"]
             loaded = point == int(np.argmin(gaps))
             N = wheel_load_N / math.cos(delta) if loaded else 0.0
-            A, B, conformal = relative_curvatures(delta, r, values["curvature_wheel_per_m"],
-                                                  values["curvature_rail_per_m"])
-            patch = hertz_ellipse(A, B, N) if loaded else None
+            conformal = relative_curvatures(delta, r, values["curvature_wheel_per_m"],
+                                            values["curvature_rail_per_m"])[2]
             points.append(dict(side=side, point=point, sign=sign, values=values, loaded=loaded,
-                               N=N, conformal=bool(conformal), patch=patch,
+                               N=N, conformal=bool(conformal), row=row[side_index, point],
                                lateral_m=(wheel_offset_mm + values["wheel_contact_y_mm"]) * 1e-3))
 
     def point_creepages(p, r_ref):
@@ -103,11 +173,11 @@ def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N: 
 
     def solve(p, r_ref):
         xi, eta, phi = point_creepages(p, r_ref)
-        return fastsim(float(p["patch"].a), float(p["patch"].b), p["N"], friction, xi, eta, phi,
-                       nx=nx, ny=ny)
+        return contact_patch(p["row"], p["N"], friction, xi, eta, phi, normal=normal, nx=nx,
+                             ny=ny, bound="parabolic")
 
     def axle_torque(r_ref):
-        return sum(solve(p, r_ref).Fx * p["values"]["rolling_radius_m"]
+        return sum(solve(p, r_ref)[0].Fx * p["values"]["rolling_radius_m"]
                    for p in points if p["loaded"])
 
     radii = [p["values"]["rolling_radius_m"] for p in points if p["loaded"]]
@@ -122,13 +192,12 @@ def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N: 
         xi, eta, phi = point_creepages(p, r_ref)
         record.update(xi=xi, eta=eta, phi_per_m=phi)
         if p["loaded"]:
-            result = solve(p, r_ref)
-            record.update(a_mm=float(p["patch"].a) * 1e3,
-                          b_mm=float(p["patch"].b) * 1e3, p0_MPa=float(p["patch"].p0) / 1e6,
-                          Fx_N=result.Fx, Fy_N=result.Fy, Mz_Nm=result.Mz,
-                          slip_fraction=result.slip_fraction)
+            result, patch = solve(p, r_ref)
+            record.update(a_mm=patch["a_mm"], b_mm=patch["b_mm"], p0_MPa=patch["p0_MPa"],
+                          patch_width_mm=patch["patch_width_mm"], Fx_N=result.Fx,
+                          Fy_N=result.Fy, Mz_Nm=result.Mz, slip_fraction=result.slip_fraction)
         else:
-            record.update(a_mm=np.nan, b_mm=np.nan, p0_MPa=np.nan, Fx_N=0.0, Fy_N=0.0, Mz_Nm=0.0,
-                          slip_fraction=np.nan)
+            record.update(a_mm=np.nan, b_mm=np.nan, p0_MPa=np.nan, patch_width_mm=np.nan,
+                          Fx_N=0.0, Fy_N=0.0, Mz_Nm=0.0, slip_fraction=np.nan)
         records.append(record)
     return pd.DataFrame.from_records(records)

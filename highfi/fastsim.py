@@ -43,7 +43,8 @@ from numba import njit
 
 from highfi.kalker import kalker_coefficients, kalker_coefficients_scalar
 
-__all__ = ["FastsimResult", "fastsim", "fastsim_kernel", "flexibilities", "kalker_coefficients",
+__all__ = ["FastsimResult", "fastsim", "fastsim_on_strips", "fastsim_kernel",
+           "fastsim_strips_kernel", "flexibilities", "kalker_coefficients",
            "BOUND_PARABOLIC", "BOUND_ELLIPTIC", "G_STEEL", "NU_STEEL"]
 
 BOUND_PARABOLIC = 0
@@ -146,7 +147,7 @@ _KERNEL_MATH = {"reassoc", "nsz", "contract"}
 @njit(cache=True, fastmath=_KERNEL_MATH)
 def fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound,
                    x, y, dx, p, px, py, sx, sy):
-    """FASTSIM on an ``(ny, nx)`` grid given by the shape of the output arrays.
+    """FASTSIM on an elliptic patch, ``(ny, nx)`` grid given by the output arrays.
 
     Parameters
     ----------
@@ -170,26 +171,52 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound,
     (Fx, Fy, Mz) : tuple of float
         Totals [N, N, N m].
     """
-    ny, nx = p.shape
+    ny = p.shape[0]
     dy = 2.0 * b / ny
+    strip_y = np.empty(ny)
+    half = np.empty(ny)
+    amplitude = np.empty(ny)
+    for j in range(ny):
+        yj = -b + (j + 0.5) * dy
+        strip_y[j] = yj
+        half[j] = a * np.sqrt(1.0 - (yj / b) ** 2)
+        # 1 - x^2/a^2 - y^2/b^2 = (half/a)^2 (1 - x^2/half^2)
+        amplitude[j] = (half[j] / a) ** 2 if bound == BOUND_PARABOLIC else half[j] / a
+    return fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1, L2, L3,
+                                 bound, x, y, dx, p, px, py, sx, sy)
+
+
+@njit(cache=True, fastmath=_KERNEL_MATH)
+def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1, L2, L3, bound,
+                          x, y, dx, p, px, py, sx, sy):
+    """FASTSIM on a patch of lateral strips of any lengths (elliptic or not).
+
+    Strip ``j`` (centre ``strip_y[j]``, width ``dy``) runs from ``x = +half[j]``
+    to ``-half[j]`` and carries the pressure shape
+    ``amplitude[j] (1 - x^2/half[j]^2)`` (``BOUND_PARABOLIC``) or
+    ``amplitude[j] sqrt(1 - x^2/half[j]^2)`` (``BOUND_ELLIPTIC``), scaled so
+    that the cells carry exactly ``N``.  Strips of zero length carry nothing.
+    Other parameters and the outputs are those of :func:`fastsim_kernel`.
+    """
+    ny, nx = p.shape
     # Pressure shape on the grid, normalised afterwards to carry exactly N.
     total = 0.0
     for j in range(ny):
-        yj = -b + (j + 0.5) * dy
-        half = a * np.sqrt(1.0 - (yj / b) ** 2)
-        dxj = 2.0 * half / nx
+        yj = strip_y[j]
+        hj = half[j]
+        dxj = 2.0 * hj / nx
         dx[j] = dxj
         for i in range(nx):
-            xi_c = half - (i + 0.5) * dxj
+            xi_c = hj - (i + 0.5) * dxj
             x[j, i] = xi_c
             y[j, i] = yj
-            r = 1.0 - (xi_c / a) ** 2 - (yj / b) ** 2
+            r = 1.0 - (xi_c / hj) ** 2 if hj > 0.0 else 0.0
             if r < 0.0:
                 r = 0.0
-            shape = r if bound == BOUND_PARABOLIC else np.sqrt(r)
+            shape = amplitude[j] * (r if bound == BOUND_PARABOLIC else np.sqrt(r))
             p[j, i] = shape
             total += shape * dxj * dy
-    scale = N / total
+    scale = N / total if total > 0.0 else 0.0
     # Rigid slip over flexibility, split into its constant and x/y parts.
     gx0 = xi / L1
     gxy = phi / L3
@@ -199,31 +226,33 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound,
     # root and a division) off one long chain of dependent operations.
     tx = np.zeros(ny)
     ty = np.zeros(ny)
-    inv_dx = 1.0 / dx
+    inv_dx = np.empty(ny)
+    for j in range(ny):
+        inv_dx[j] = 1.0 / dx[j] if dx[j] > 0.0 else 0.0
     fx = 0.0
     fy = 0.0
     mz = 0.0
     for i in range(nx):
         for j in range(ny):
-            yj = y[j, 0]
+            yj = strip_y[j]
             dxj = dx[j]
-            half = 0.5 * nx * dxj
+            hj = half[j]
             pj = p[j, i] * scale
             p[j, i] = pj
             # Step from the previous centre (or the leading edge) to this centre.
             if i == 0:
                 step = 0.5 * dxj
-                x_mid = half - 0.25 * dxj
+                x_mid = hj - 0.25 * dxj
             else:
                 step = dxj
-                x_mid = half - i * dxj
+                x_mid = hj - i * dxj
             inv_step = inv_dx[j] * (2.0 if i == 0 else 1.0)
             sx_stick = tx[j] - step * (gx0 - gxy * yj)
             sy_stick = ty[j] - step * (gy0 + gxy * x_mid)
             limit = mu * pj
             mag2 = sx_stick * sx_stick + sy_stick * sy_stick
             if mag2 > limit * limit:
-                ratio = limit / np.sqrt(mag2)
+                ratio = limit / np.sqrt(mag2) if mag2 > 0.0 else 0.0
                 tnx = sx_stick * ratio
                 tny = sy_stick * ratio
                 sx[j, i] = L1 * (tnx - sx_stick) * inv_step
@@ -323,3 +352,48 @@ def fastsim(a, b, N, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=40, ny=40,
     return FastsimResult(Fx=Fx, Fy=Fy, Mz=Mz, x=x, y=y, dx=dx, dy=2.0 * b / ny,
                          pressure=p, px=px, py=py, slip_x=sx, slip_y=sy, a=a, b=b, N=N, mu=mu,
                          xi=xi, eta=eta, phi=phi)
+
+
+def fastsim_on_strips(patch, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=40,
+                      bound="elliptic") -> FastsimResult:
+    """FASTSIM on a patch of lateral strips, such as a non-Hertzian one.
+
+    Parameters
+    ----------
+    patch : highfi.nonhertz.NonHertzianPatch
+        Strips (centres ``strip_y``, half lengths ``half_length``, width
+        ``strip_width``) and normal force ``N``; each strip carries a
+        semi-elliptic pressure along x (``bound="elliptic"``), or the parabola
+        of the same half length (``"parabolic"``, FASTSIM's own bound).
+    mu, xi, eta, phi, G, nu, nx
+        As for :func:`fastsim`.
+    bound : {"elliptic", "parabolic"}
+
+    Returns
+    -------
+    FastsimResult
+        As for :func:`fastsim`; ``a`` and ``b`` are the semi-axes of the
+        ellipse of the same area and width, from which Kalker's coefficients
+        and the flexibilities are taken.
+    """
+    a, b = patch.equivalent_semi_axes
+    _check_inputs(a, b, patch.N, mu, xi, eta, phi, G, nu, nx, patch.strip_y.size, bound)
+    half = np.ascontiguousarray(patch.half_length, dtype=float)
+    code = _BOUNDS[bound]
+    relative = half / half.max()
+    amplitude = relative ** 2 if code == BOUND_PARABOLIC else relative
+    C11, C22, C23 = kalker_coefficients(a / b, nu)
+    L1, L2, L3 = flexibilities(a, b, G, C11, C22, C23)
+    ny = half.size
+    dx = np.empty(ny)
+    fields = np.empty((7, ny, int(nx)))
+    Fx, Fy, Mz = fastsim_strips_kernel(np.ascontiguousarray(patch.strip_y, dtype=float), half,
+                                       amplitude, float(patch.strip_width), float(patch.N),
+                                       float(mu), float(xi), float(eta), float(phi), L1, L2, L3,
+                                       code, fields[0], fields[1], dx, fields[2], fields[3],
+                                       fields[4], fields[5], fields[6])
+    x, y, p, px, py, sx, sy = fields
+    return FastsimResult(Fx=Fx, Fy=Fy, Mz=Mz, x=x, y=y, dx=dx, dy=float(patch.strip_width),
+                         pressure=p, px=px, py=py, slip_x=sx, slip_y=sy, a=a, b=b,
+                         N=float(patch.N), mu=float(mu), xi=float(xi), eta=float(eta),
+                         phi=float(phi))

@@ -51,10 +51,11 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
+from highfi.nonhertz import NO_SURFACE_MM, SEPARATION_POINTS, SEPARATION_STEP_MM
 from highfi.profiles import RAIL, WHEEL, Profile, TAPE_CIRCLE_FROM_FLANGE_BACK_MM
 
 __all__ = ["ContactGeometry", "contact_geometry", "contact_table", "TRACK_DEFAULTS",
-           "SIDES", "FIELDS"]
+           "SIDES", "FIELDS", "SEPARATION_COLUMN"]
 
 #: Nominal track and wheelset dimensions (EN 13715 / EN 13674 standard values).
 TRACK_DEFAULTS = {
@@ -74,6 +75,11 @@ FIELDS = ("present", "gap_mm", "contact_angle_rad", "rolling_radius_m",
           "rail_contact_y_mm", "wheel_contact_y_mm", "curvature_wheel_per_m",
           "curvature_rail_per_m")
 _PRESENT, _GAP, _ANGLE, _RADIUS, _RAIL_Y, _WHEEL_Y, _K_WHEEL, _K_RAIL = range(len(FIELDS))
+#: Column of ``ContactGeometry.values`` where each point's separation samples
+#: begin: after :data:`FIELDS`, :data:`highfi.nonhertz.SEPARATION_POINTS`
+#: samples of the undeformed separation normal to the contact plane [mm] at
+#: ``s = (k - n//2) * SEPARATION_STEP_MM`` along it (the non-Hertzian patch).
+SEPARATION_COLUMN = len(FIELDS)
 
 #: Two contact points of neighbouring grid shifts are the same point when their
 #: positions on the wheel differ by less than this [mm].
@@ -99,10 +105,11 @@ class ContactGeometry:
         Lateral shifts of the wheelset, uniform grid [mm].
     roll_rad : ndarray, shape (n,)
         Roll angle of the wheelset at each shift [rad].
-    values : ndarray, shape (n, 2, 2, len(FIELDS))
+    values : ndarray, shape (n, 2, 2, len(FIELDS) + SEPARATION_POINTS)
         Per shift, side (0 left, 1 right) and contact point (0 tread side,
         1 second point towards the flange) the quantities named in
-        :data:`FIELDS`; absent points have ``present = 0`` and NaN elsewhere.
+        :data:`FIELDS`, then the separation samples (:data:`SEPARATION_COLUMN`);
+        absent points have ``present = 0`` and NaN elsewhere.
     track : dict
         The track and wheelset dimensions used.
     wheel_names, rail_names : tuple of str
@@ -136,7 +143,7 @@ class ContactGeometry:
         return frame
 
     def interpolate(self, shift_mm: float) -> np.ndarray:
-        """Interpolation of the table at one shift, shape (2, 2, len(FIELDS)).
+        """Interpolation of the table at one shift, shape ``values.shape[1:]``.
 
         See :func:`interpolate_row`; shifts outside the table raise ValueError.
         """
@@ -436,6 +443,38 @@ def _store_point(out, k, gaps, rail_pos, common, wheel_y, wheel_z, wheel_kappa, 
     out[_WHEEL_Y] = _lerp(wheel_y, k, offset)
     out[_K_WHEEL] = _lerp(wheel_kappa, k, offset)
     out[_K_RAIL] = _interp_uniform(rail_y0, rail_step, rail_kappa, u)
+    _store_separation(out, k, u, gap, gaps, rail_pos, np.cos(out[_ANGLE]))
+
+
+@njit(cache=True)
+def _store_separation(out, k, u_contact, gap_contact, gaps, rail_pos, cos_d):
+    """Separation across the patch, normal to the contact plane, into ``out[SEPARATION_COLUMN:]``.
+
+    The vertical gap ``g`` at a lateral distance ``dY`` from the contact
+    point becomes the normal separation ``(g - g_c) cos(delta)`` at
+    ``s = dY / cos(delta)`` along the contact plane (exact to second order
+    for surfaces tangent at the contact point).  The wheel points are
+    ordered by their rail coordinate, so a short walk from ``k`` finds each
+    sample's neighbours; beyond either profile the separation is
+    :data:`highfi.nonhertz.NO_SURFACE_MM`.
+    """
+    n = gaps.size
+    half = SEPARATION_POINTS // 2
+    for j in range(SEPARATION_POINTS):
+        u = u_contact + (j - half) * SEPARATION_STEP_MM * cos_d
+        i = k
+        while i > 0 and np.isfinite(rail_pos[i]) and rail_pos[i] > u:
+            i -= 1
+        while i < n - 2 and np.isfinite(rail_pos[i + 1]) and rail_pos[i + 1] < u:
+            i += 1
+        value = NO_SURFACE_MM
+        if np.isfinite(rail_pos[i]) and np.isfinite(rail_pos[i + 1]) \
+                and rail_pos[i] <= u <= rail_pos[i + 1] and rail_pos[i + 1] > rail_pos[i]:
+            t = (u - rail_pos[i]) / (rail_pos[i + 1] - rail_pos[i])
+            g = (1.0 - t) * gaps[i] + t * gaps[i + 1]
+            if np.isfinite(g):
+                value = max((g - gap_contact) * cos_d, 0.0)
+        out[SEPARATION_COLUMN + j] = value
 
 
 @njit(cache=True)
@@ -625,7 +664,7 @@ def contact_geometry(wheel, rail, shifts_mm=None, **track) -> ContactGeometry:
                           np.ascontiguousarray(resampled.curvature_per_m())))
     wheel_offset = 0.5 * params["back_to_back_mm"] + TAPE_CIRCLE_FROM_FLANGE_BACK_MM
     roll = np.empty(shifts_mm.size)
-    values = np.empty((shifts_mm.size, 2, 2, len(FIELDS)))
+    values = np.empty((shifts_mm.size, 2, 2, len(FIELDS) + SEPARATION_POINTS))
     _table_kernel(shifts_mm, wheel_data[0], wheel_data[1], rail_data[0], rail_data[1],
                   (wheel_offset, rail_offsets[0], rail_offsets[1]),
                   params["wheel_radius_m"] * 1e3, params["max_gap_mm"],

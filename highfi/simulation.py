@@ -46,11 +46,12 @@ import pandas as pd
 from highfi.curving import (CONVERGED_RESIDUAL, GRAVITY, P_INDEX, POINT_FIELDS, TRACK_BASE_M,
                             gauge_weight, solve_curving)
 from highfi.conditions import LUBRICATION_STATES
+from highfi.contact import check_models, contact_patch
 from highfi.damage import (DamageParameters, PassageDamage, archard_wear, crack_depth_mm,
                            energy_index_N, fatigue_crack_growth_mm, fi_surf, hardness_pa,
                            lubrication_factor, patch_tgamma, traffic_rates, wlrm_damage,
                            wlrm_grade_factor)
-from highfi.fastsim import G_STEEL, NU_STEEL, fastsim
+from highfi.fastsim import G_STEEL, NU_STEEL
 from highfi.geometry import TRACK_DEFAULTS, blend_geometries, contact_geometry, prepared_profile
 from highfi.hertz import combined_modulus
 from highfi.profiles import TAPE_CIRCLE_FROM_FLANGE_BACK_MM, profile_from_spec
@@ -125,6 +126,13 @@ class Scenario:
         greased-flange wear factor).
     rail_profile, wheel_profile : str
         Profile names or files (:func:`highfi.profiles.profile_from_spec`).
+    normal : {"hertz", "non-hertzian"}
+        Normal-contact model of the damage patches (:func:`highfi.contact.contact_patch`):
+        Hertz's ellipse, or the non-Hertzian patch from the profiles'
+        separation (:mod:`highfi.nonhertz`).  The curving equilibrium itself
+        uses Hertz's ellipses in both cases.
+    tangential : {"fastsim"}
+        Tangential-contact model.
     """
 
     vehicle: str = "passenger"
@@ -140,6 +148,8 @@ class Scenario:
     lubrication: str = "dry"
     rail_profile: str = "UIC60"
     wheel_profile: str = "S1002"
+    normal: str = "hertz"
+    tangential: str = "fastsim"
 
     def __post_init__(self):
         vehicle = preset(self.vehicle)  # raises for an unknown preset
@@ -160,6 +170,7 @@ class Scenario:
                 low = "[" if lo_inclusive else "("
                 raise ValueError(f"{name} must lie in {low}{lo:g}, {hi:g}], got {value!r}")
             object.__setattr__(self, name, value)
+        check_models(self.normal, self.tangential)
         if self.lubrication not in LUBRICATION_STATES:
             raise ValueError(f"lubrication must be one of {', '.join(LUBRICATION_STATES)}, "
                              f"got {self.lubrication!r}")
@@ -277,11 +288,16 @@ def _wear_factor(scenario: Scenario, contact_angle_rad: float, params) -> float:
     return (1.0 - weight) + weight * lubrication_factor("greased", params)
 
 
-def _patch_damage(scenario, point, params, grade_factor):
-    """Fine-grid FASTSIM and the damage models for one loaded contact point."""
+def _patch_damage(scenario, point, geometry_point, params, grade_factor):
+    """Fine-grid contact solution and the damage models for one loaded contact point.
+
+    ``point`` is the curving solver's record of the point (load, creepages,
+    friction); ``geometry_point`` the contact-geometry row of the same point
+    at the wheelset's shift, from which the patch is built.
+    """
     f = dict(zip(POINT_FIELDS, point))
-    patch = fastsim(f["a_m"], f["b_m"], f["normal_force_N"], f["mu"], f["xi"], f["eta"],
-                    f["phi_per_m"], bound="elliptic")
+    patch, shape = contact_patch(geometry_point, f["normal_force_N"], f["mu"], f["xi"], f["eta"],
+                                 f["phi_per_m"], normal=scenario.normal, bound="elliptic")
     tgamma = patch_tgamma(patch)
     # Lubrication scales every wear coefficient of the map alike.
     wear = archard_wear(patch, scenario.speed_m_per_s, hardness_pa(scenario.hardness_HB), "dry",
@@ -301,6 +317,8 @@ def _patch_damage(scenario, point, params, grade_factor):
         "centre_y_mm": f["rail_contact_y_mm"],
         "contact_angle_rad": f["contact_angle_rad"],
         "normal_force_N": f["normal_force_N"],
+        "p0_MPa": shape["p0_MPa"],
+        "patch_width_mm": shape["patch_width_mm"],
     }
 
 
@@ -393,7 +411,10 @@ def simulate(scenario: Scenario, params: DamageParameters | None = None) -> Scen
     X, points, iterations, residual = solve_curving(_parameters(scenario), geometry)
     after_equilibrium = time.perf_counter()
     grade_factor = float(wlrm_grade_factor(scenario.hardness_HB, params=params))
-    patches = [[[_patch_damage(scenario, points[i, s, k], params, grade_factor)
+    shifts = geometry.shifts_mm
+    rows = [geometry.interpolate(min(max(X[3 * i] * 1e3, shifts[0]), shifts[-1]))
+            for i in range(2)]
+    patches = [[[_patch_damage(scenario, points[i, s, k], rows[i][s, k], params, grade_factor)
                  for k in range(2) if points[i, s, k, 0] > 0] for s in range(2)]
                for i in range(2)]
     values = {}

@@ -6,6 +6,7 @@ import json
 import math
 from pathlib import Path
 
+from highfi.conditions import NORMAL_MODELS, TANGENTIAL_MODELS
 from highfi.vehicle import preset_names
 
 _OPTIONS = (
@@ -54,6 +55,11 @@ def add_parser(subparsers) -> None:
                         help="rail state: dry, wet or greased (default dry)")
     parser.add_argument("--rail", default="UIC60", help="rail profile name or file (default UIC60)")
     parser.add_argument("--wheel", default="S1002", help="wheel profile name or file (default S1002)")
+    parser.add_argument("--normal", default="hertz", choices=NORMAL_MODELS,
+                        help="normal contact of the damage patches: Hertz's ellipse or the "
+                             "non-Hertzian patch from the profiles (default hertz)")
+    parser.add_argument("--tangential", default="fastsim", choices=TANGENTIAL_MODELS,
+                        help="tangential contact (default fastsim)")
     parser.add_argument("--params", type=Path, default=None,
                         help="damage-model parameters as JSON (DamageParameters.to_json)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
@@ -67,6 +73,7 @@ def run(args) -> int:
 
     fields = {"vehicle": args.vehicle, "lubrication": args.lubrication,
               "rail_profile": args.rail, "wheel_profile": args.wheel,
+              "normal": args.normal, "tangential": args.tangential,
               "radius_m": 600.0, "cant_mm": 80.0}
     for _, field, _, _ in _OPTIONS:
         if getattr(args, field) is not None:

@@ -1,0 +1,185 @@
+"""Non-Hertzian normal contact, FASTSIM on strip patches, and their use in the contact chain."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.special import ellipe, ellipk
+
+import highfi
+from highfi.contact import contact_patch, wheelset_contacts
+from highfi.fastsim import fastsim, fastsim_on_strips
+from highfi.geometry import SEPARATION_COLUMN, contact_geometry
+from highfi.hertz import hertz_ellipse
+from highfi.nonhertz import (SEPARATION_STEP_MM, ellipke, nonhertzian_patch,
+                             separation_coordinates_mm)
+from highfi.profiles import load_profile, standard
+
+# Both bodies G = 82 GPa, nu = 0.28, as in the physics notes' Hertz test vector.
+E_STEEL = 2.0 * 82e9 * 1.28
+STEP_M = SEPARATION_STEP_MM * 1e-3
+S_M = separation_coordinates_mm() * 1e-3
+PROFILES = Path(highfi.__file__).parent / "data" / "profiles"
+
+
+@given(st.floats(0.0, 0.999999))
+@settings(max_examples=60, deadline=None)
+def test_elliptic_integrals_match_scipy(m):
+    K, E = ellipke(m)
+    assert K == pytest.approx(ellipk(m), rel=1e-12)
+    assert E == pytest.approx(ellipe(m), rel=1e-12)
+
+
+def test_textbook_case_is_hertz():
+    """Physics notes, Hertz test vector: A = 0.8464, B = 2.406 1/m, N = 82 kN ->
+    a = 8.00 mm, b = 4.00 mm, p0 = 1223 MPa (Kalker's book; CONTACT's
+    fastsim example uses the same ellipse)."""
+    patch = nonhertzian_patch(2.406 * S_M ** 2, STEP_M, 0.8464, 82e3, E=E_STEEL)
+    assert patch.converged
+    assert patch.half_length.max() * 1e3 == pytest.approx(8.00, abs=0.01)
+    assert patch.width / 2 * 1e3 == pytest.approx(4.00, abs=0.01)
+    assert patch.p0 / 1e6 == pytest.approx(1223, abs=2)
+
+
+@pytest.mark.parametrize("A, B, N", [(0.8464, 0.5, 82e3), (1.0, 5.0, 10e3), (1.0, 40.0, 40e3),
+                                     (1.1, 200.0, 40e3), (1.0, 80.0, 5e3)])
+def test_constant_curvature_gives_hertz_ellipse(A, B, N):
+    """Where the curvatures are constant the patch is Hertz's (Johnson 1985, 4.2)."""
+    patch = nonhertzian_patch(B * S_M ** 2, STEP_M, A, N, E=E_STEEL)
+    hertz = hertz_ellipse(A, B, N, E=E_STEEL)
+    assert patch.converged
+    assert patch.half_length.max() == pytest.approx(float(hertz.a), rel=2e-3)
+    assert patch.width / 2 == pytest.approx(float(hertz.b), rel=2e-3)
+    assert patch.p0 == pytest.approx(float(hertz.p0), rel=2e-3)
+    # The strips carry the normal force: semi-elliptic pressure, p0 c_j / c_max at the centre.
+    load = np.sum(0.5 * np.pi * patch.half_length ** 2 / patch.half_length.max()) \
+        * patch.strip_width * patch.p0
+    assert load == pytest.approx(N, rel=1e-3)
+    # The approach is Hertz's: 3 N K(m) / (2 pi E* a_long).
+    assert patch.centre == pytest.approx(0.0, abs=1e-3 * float(hertz.b))
+
+
+def test_second_minimum_is_another_patch():
+    """A second low point of the separation (a second contact) is not merged in."""
+    h = 5.0 * S_M ** 2
+    h = np.minimum(h, 5.0 * (S_M - 12e-3) ** 2 + 1e-6)
+    patch = nonhertzian_patch(h, STEP_M, 1.0, 10e3, E=E_STEEL)
+    single = nonhertzian_patch(5.0 * S_M ** 2, STEP_M, 1.0, 10e3, E=E_STEEL)
+    assert patch.width == pytest.approx(single.width, rel=1e-6)
+
+
+@pytest.mark.parametrize("case", [(1e-3, 0.0, 0.0), (0.0, 1e-3, 0.0), (0.0, -6.25e-4, 0.625)])
+@pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
+def test_fastsim_on_strips_matches_the_ellipse(case, bound):
+    """FASTSIM on the Hertz-shaped strip patch equals FASTSIM on the ellipse."""
+    patch = nonhertzian_patch(2.406 * S_M ** 2, STEP_M, 0.8464, 82e3, E=E_STEEL)
+    strips = fastsim_on_strips(patch, 0.3, *case, bound=bound)
+    ellipse = fastsim(8e-3, 4e-3, 82e3, 0.3, *case, bound=bound)
+    scale = 0.3 * 82e3
+    assert strips.Fx == pytest.approx(ellipse.Fx, abs=3e-3 * scale)
+    assert strips.Fy == pytest.approx(ellipse.Fy, abs=3e-3 * scale)
+    assert strips.Mz == pytest.approx(ellipse.Mz, abs=3e-3 * scale * 4e-3)
+    assert np.sum(strips.pressure * strips.cell_area) == pytest.approx(82e3, rel=1e-9)
+
+
+def test_fastsim_against_exact_theory_combined_lateral_and_spin():
+    """CONTACT's ``fastsim`` example, case 1 (exact half-space theory, Kalker's
+    CONTACT by Vollebregt, examples/fastsim.ref_out): a = 8 mm, b = 4 mm,
+    N = 82 kN, mu = 0.3, eta = -6.25e-4, phi = 0.625 1/m gives
+    Fy = -14.94 kN and Mz = -48.21 N m.  FASTSIM is known to miss the spin
+    moment; the errors stated in the README are asserted here."""
+    exact_fy, exact_mz = -14.94e3, -48.21
+    elliptic = fastsim(8e-3, 4e-3, 82e3, 0.3, 0.0, -6.25e-4, 0.625, bound="elliptic")
+    parabolic = fastsim(8e-3, 4e-3, 82e3, 0.3, 0.0, -6.25e-4, 0.625, bound="parabolic")
+    assert elliptic.Fy / exact_fy - 1 == pytest.approx(-0.015, abs=0.005)
+    assert elliptic.Mz / exact_mz - 1 == pytest.approx(-0.078, abs=0.01)
+    assert parabolic.Fy / exact_fy - 1 == pytest.approx(0.072, abs=0.005)
+    assert parabolic.Mz / exact_mz - 1 == pytest.approx(-0.226, abs=0.01)
+    # The 40 x 40 grid is within 3 % of the grid-converged (200 x 200) solution.
+    fine = fastsim(8e-3, 4e-3, 82e3, 0.3, 0.0, -6.25e-4, 0.625, nx=200, ny=200)
+    assert parabolic.Fy == pytest.approx(fine.Fy, rel=0.03)
+    assert parabolic.Mz == pytest.approx(fine.Mz, rel=0.03)
+
+
+@pytest.fixture(scope="module")
+def s1002_uic60():
+    return contact_geometry(standard("S1002"), standard("UIC60"))
+
+
+def test_separation_samples_hold_the_curvature(s1002_uic60):
+    """On the rail head the stored separation is the parabola of Hertz's B."""
+    row = s1002_uic60.interpolate(0.0)
+    point = row[0, 0]
+    h_mm = point[SEPARATION_COLUMN:]
+    s_mm = separation_coordinates_mm()
+    near = (np.abs(s_mm) > 0) & (np.abs(s_mm) <= 1.0)
+    B = 0.5 * (point[6] + point[7])  # curvature_wheel_per_m, curvature_rail_per_m
+    assert np.median(h_mm[near] / s_mm[near] ** 2 * 1e3) == pytest.approx(B, rel=0.1)
+
+
+def test_gauge_corner_patch_is_wider_and_lower_than_hertz(s1002_uic60):
+    """At the gauge corner (contact angle 0.44 rad) the rail's 13 mm radius
+    opens into the head's larger radii: the patch spreads towards the crown,
+    with a lower peak pressure than Hertz's ellipse from the corner's curvature."""
+    kwargs = dict(shift_mm=6.0, wheel_load_N=50e3, friction=0.4, yaw_rad=3e-3, radius_m=800.0)
+    hertz = wheelset_contacts(s1002_uic60, normal="hertz", **kwargs)
+    other = wheelset_contacts(s1002_uic60, normal="non-hertzian", **kwargs)
+    h = hertz[(hertz.side == "left") & hertz.loaded].iloc[0]
+    n = other[(other.side == "left") & other.loaded].iloc[0]
+    assert h.contact_angle_rad == pytest.approx(0.44, abs=0.01)
+    assert n.patch_width_mm > 1.03 * h.patch_width_mm
+    assert n.p0_MPa < 0.98 * h.p0_MPa
+    # Same normal force and creepages, forces of the same size.
+    assert n.normal_force_N == h.normal_force_N
+    assert n.Fy_N == pytest.approx(h.Fy_N, rel=0.05)
+
+
+def test_contact_patch_errors(s1002_uic60):
+    point = s1002_uic60.interpolate(0.0)[0, 0]
+    with pytest.raises(ValueError, match="normal must be one of hertz, non-hertzian"):
+        contact_patch(point, 5e4, 0.3, 0.0, 0.0, 0.0, normal="kp")
+    with pytest.raises(ValueError, match="tangential must be one of fastsim"):
+        wheelset_contacts(s1002_uic60, 0.0, 5e4, 0.3, tangential="exact")
+    with pytest.raises(ValueError, match="separation_m must be 1-D with an odd number"):
+        nonhertzian_patch(np.zeros(4), STEP_M, 1.0, 1e4)
+    with pytest.raises(ValueError, match="N must be positive"):
+        nonhertzian_patch(S_M ** 2, STEP_M, 1.0, -1.0)
+
+
+def test_scenario_normal_model():
+    with pytest.raises(ValueError, match="normal must be one of"):
+        highfi.Scenario(normal="semi-hertz")
+    scenario = dict(vehicle="passenger", radius_m=800.0, speed_kmh=100.0, cant_mm=80.0,
+                    friction=0.4)
+    hertz = highfi.simulate(highfi.Scenario(**scenario))
+    other = highfi.simulate(highfi.Scenario(normal="non-hertzian", **scenario))
+    assert hertz.converged and other.converged
+    # The equilibrium is the same (Hertz ellipses in both); the damage patches differ.
+    assert other.angle_of_attack_mrad == hertz.angle_of_attack_mrad
+    assert other.tgamma_N == pytest.approx(hertz.tgamma_N, rel=0.02)
+    assert other.wear_area_mm2 < hertz.wear_area_mm2
+
+
+# Manchester contact benchmark (Shackleton and Iwnicki, VSD 46, 2008) as run by
+# CONTACT (examples/mbench_a22_right.ref_out, the flanging wheel): wheelset
+# shift [mm], yaw [rad], CONTACT's contact angle [rad] and contact position on
+# the rail [mm] (profile coordinates).
+MANCHESTER_CONTACT = [(0.0, 0.0, 0.0290, -8.66), (0.5, 1.2e-3, 0.0568, -16.03)]
+
+
+@pytest.mark.parametrize("shift, yaw, angle, rail_y", MANCHESTER_CONTACT)
+def test_manchester_benchmark_contact_angle(shift, yaw, angle, rail_y):
+    """Carrying contact angle within 0.03 rad of CONTACT's at the benchmark's shifts."""
+    wheel = load_profile(PROFILES / "MBench_S1002_v3.prw")
+    with pytest.warns(UserWarning, match="canted"):
+        rail = load_profile(PROFILES / "MBench_UIC60_v3.prr")
+    geometry = contact_geometry(wheel, rail, rail_inclination_rad=0.0)
+    frame = wheelset_contacts(geometry, shift, 10e3, 0.3, yaw_rad=yaw)
+    flanging = frame[(frame.side == "left") & frame.loaded].iloc[0]
+    assert flanging.contact_angle_rad == pytest.approx(angle, abs=0.03)
+    assert math.isfinite(flanging.rail_contact_y_mm)
