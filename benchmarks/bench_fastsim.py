@@ -7,6 +7,10 @@ validation and result object included) and of the NumPy reference, measured in
 the same run, with their ratio.  Targets: under 100 us per call, at least 30
 times faster than NumPy.
 
+Then the non-Hertzian patch (:mod:`highfi.nonhertz`) at the S1002/UIC60
+gauge corner: its shape beside Hertz's and the time of the patch, of FASTSIM
+on it, and of the whole point (patch and FASTSIM) against the Hertz point.
+
 Run: ``python benchmarks/bench_fastsim.py [--repeats N]``
 """
 
@@ -87,6 +91,46 @@ def main() -> None:
     print()
     print(f"median speedup {statistics.median(ratios):.1f}x (target >= 30x); "
           f"smallest {min(ratios):.1f}x")
+    print()
+    non_hertzian(args.repeats)
+
+
+def non_hertzian(repeats: int) -> None:
+    """Time the non-Hertzian patch and FASTSIM on it at the S1002/UIC60 gauge corner."""
+    from highfi.contact import contact_patch
+    from highfi.fastsim import fastsim_on_strips
+    from highfi.geometry import SEPARATION_COLUMN, contact_geometry
+    from highfi.hertz import relative_curvatures
+    from highfi.nonhertz import SEPARATION_STEP_MM, nonhertzian_patch
+    from highfi.profiles import standard
+
+    geometry = contact_geometry(standard("S1002"), standard("UIC60"))
+    point = geometry.interpolate(6.0)[0, 0]  # left wheel on the gauge corner, 0.44 rad
+    A = float(relative_curvatures(point[2], point[3], point[6], point[7])[0])
+    separation = point[SEPARATION_COLUMN:] * 1e-3
+    N, case = 55e3, (-4e-3, -2e-3, -0.8)
+
+    def patch():
+        return nonhertzian_patch(separation, SEPARATION_STEP_MM * 1e-3, A, N)
+
+    strips = patch()
+    timings = {
+        "non-Hertzian patch (40 strips)": median_time(patch, repeats, 200),
+        "FASTSIM 40 x 40 on that patch": median_time(
+            lambda: fastsim_on_strips(strips, 0.4, *case), repeats, 500),
+        "Hertz + FASTSIM 40 x 40, same point": median_time(
+            lambda: contact_patch(point, N, 0.4, *case, normal="hertz"), repeats, 500),
+        "non-Hertzian + FASTSIM 40 x 40, same point": median_time(
+            lambda: contact_patch(point, N, 0.4, *case, normal="non-hertzian"), repeats, 200),
+    }
+    hertz = contact_patch(point, N, 0.4, *case, normal="hertz")[1]
+    other = contact_patch(point, N, 0.4, *case, normal="non-hertzian")[1]
+    print(f"gauge corner (contact angle {point[2]:.2f} rad, N = {N / 1e3:.0f} kN): "
+          f"Hertz {2 * hertz['a_mm']:.1f} x {hertz['patch_width_mm']:.2f} mm, "
+          f"{hertz['p0_MPa']:.0f} MPa; non-Hertzian {2 * other['a_mm']:.1f} x "
+          f"{other['patch_width_mm']:.2f} mm (equivalent ellipse), {other['p0_MPa']:.0f} MPa")
+    for name, seconds in timings.items():
+        print(f"{name:48s} {seconds * 1e6:9.1f} us")
 
 
 if __name__ == "__main__":

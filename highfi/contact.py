@@ -1,9 +1,11 @@
-"""Contact patches of a wheelset at one lateral shift: Hertz and FASTSIM per point.
+"""Contact patches of a wheelset at one lateral shift: normal contact and FASTSIM per point.
 
 This assembles the chain for one wheelset position: the contact-geometry
-table gives each contact point's angle, radius and curvatures; the relative
-curvatures and the normal load give the Hertz ellipse; the creepages of a
-freely rolling wheelset with yaw angle ``psi`` give FASTSIM's
+table gives each contact point's angle, radius, curvatures and the profiles'
+separation across the patch; the normal load gives the patch, Hertz's
+ellipse from the curvatures or the non-Hertzian patch from the separation
+(:func:`contact_patch`, which :func:`highfi.simulate` uses too); the
+creepages of a freely rolling wheelset with yaw angle ``psi`` give FASTSIM's
 tangential forces.
 
 The wheelset turns freely at ``omega = V / r_ref``: ``r_ref`` is solved so
@@ -29,11 +31,14 @@ from highfi.conditions import NORMAL_MODELS, TANGENTIAL_MODELS
 from highfi.curving import creepages
 from highfi.fastsim import FastsimResult, fastsim, fastsim_on_strips
 from highfi.geometry import FIELDS, SEPARATION_COLUMN, SIDES, ContactGeometry
-from highfi.hertz import hertz_ellipse, relative_curvatures
+from highfi.hertz import (HERTZ_TABLE, HERTZ_TABLE_STEP, combined_modulus, hertz_kernel,
+                          relative_curvatures)
 from highfi.nonhertz import SEPARATION_STEP_MM, nonhertzian_patch
 from highfi.profiles import TAPE_CIRCLE_FROM_FLANGE_BACK_MM
 
 __all__ = ["wheelset_contacts", "contact_patch", "NORMAL_MODELS", "TANGENTIAL_MODELS"]
+
+_E_STAR = combined_modulus()
 
 
 
@@ -81,8 +86,9 @@ def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi:
                                   values["curvature_wheel_per_m"],
                                   values["curvature_rail_per_m"])
     if normal == "hertz":
-        patch = hertz_ellipse(A, B, normal_force_N)
-        a, b, p0 = float(patch.a), float(patch.b), float(patch.p0)
+        # The tabulated Hertz solution of the curving solver, so that both give one answer.
+        a, b, p0, _ = hertz_kernel(float(A), float(B), normal_force_N, _E_STAR, HERTZ_TABLE,
+                                   HERTZ_TABLE_STEP)
         result = fastsim(a, b, normal_force_N, friction, xi, eta, phi, nx=nx, ny=ny, bound=bound)
         return result, {"a_mm": a * 1e3, "b_mm": b * 1e3, "p0_MPa": p0 / 1e6,
                         "patch_width_mm": 2e3 * b, "patch_centre_mm": 0.0,

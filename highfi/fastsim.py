@@ -22,6 +22,11 @@ normalised so that the cells carry exactly ``N``.
 As in Kalker's algorithm, a slipping cell keeps the direction of its all-stick
 traction, so in full slip the force points along ``(xi / L1, eta / L2)``.
 
+The same march runs on any patch of lateral strips (:func:`fastsim_on_strips`,
+:func:`fastsim_strips_kernel`), such as the non-Hertzian patches of
+:mod:`highfi.nonhertz`; the ellipse is the special case whose strips have the
+half lengths ``a sqrt(1 - y^2/b^2)``.
+
 Sign conventions: creepages are Kalker's (the rigid slip velocity of body 1
 relative to body 2 divided by the rolling speed); tractions act on body 1, so
 that linear theory reads ``Fx = -G a b C11 xi`` and
@@ -274,17 +279,32 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
 
 
 @njit(cache=True)
+def _flexibilities(a, b, G, nu):
+    """Kalker's coefficients at ``a/b`` and the three flexibilities (compiled)."""
+    c = np.empty(3)
+    kalker_coefficients_scalar(a / b, nu, c)
+    return (8.0 * a / (3.0 * G * c[0]), 8.0 * a / (3.0 * G * c[1]),
+            np.pi * a * np.sqrt(a / b) / (4.0 * G * c[2]))
+
+
+@njit(cache=True)
+def _solve_strips(strip_y, half, amplitude, dy, a, b, N, mu, xi, eta, phi, G, nu, bound, dx,
+                  fields):
+    """Flexibilities of the equivalent ellipse and the strip kernel in one compiled call."""
+    L1, L2, L3 = _flexibilities(a, b, G, nu)
+    return fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1, L2, L3,
+                                 bound, fields[0], fields[1], dx, fields[2], fields[3],
+                                 fields[4], fields[5], fields[6])
+
+
+@njit(cache=True)
 def _solve(a, b, N, mu, xi, eta, phi, G, nu, bound, dx, fields):
     """Kalker coefficients, flexibilities and the kernel in one compiled call.
 
     ``fields`` (shape ``(7, ny, nx)``) receives x, y, p, px, py, slip_x, slip_y:
     one block allocated by the caller instead of seven arrays boxed one by one.
     """
-    c = np.empty(3)
-    kalker_coefficients_scalar(a / b, nu, c)
-    L1 = 8.0 * a / (3.0 * G * c[0])
-    L2 = 8.0 * a / (3.0 * G * c[1])
-    L3 = np.pi * a * np.sqrt(a / b) / (4.0 * G * c[2])
+    L1, L2, L3 = _flexibilities(a, b, G, nu)
     return fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound, fields[0],
                           fields[1], dx, fields[2], fields[3], fields[4], fields[5],
                           fields[6])
@@ -382,16 +402,13 @@ def fastsim_on_strips(patch, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=40,
     code = _BOUNDS[bound]
     relative = half / half.max()
     amplitude = relative ** 2 if code == BOUND_PARABOLIC else relative
-    C11, C22, C23 = kalker_coefficients(a / b, nu)
-    L1, L2, L3 = flexibilities(a, b, G, C11, C22, C23)
     ny = half.size
     dx = np.empty(ny)
     fields = np.empty((7, ny, int(nx)))
-    Fx, Fy, Mz = fastsim_strips_kernel(np.ascontiguousarray(patch.strip_y, dtype=float), half,
-                                       amplitude, float(patch.strip_width), float(patch.N),
-                                       float(mu), float(xi), float(eta), float(phi), L1, L2, L3,
-                                       code, fields[0], fields[1], dx, fields[2], fields[3],
-                                       fields[4], fields[5], fields[6])
+    Fx, Fy, Mz = _solve_strips(np.ascontiguousarray(patch.strip_y, dtype=float), half,
+                               amplitude, float(patch.strip_width), float(a), float(b),
+                               float(patch.N), float(mu), float(xi), float(eta), float(phi),
+                               float(G), float(nu), code, dx, fields)
     x, y, p, px, py, sx, sy = fields
     return FastsimResult(Fx=Fx, Fy=Fy, Mz=Mz, x=x, y=y, dx=dx, dy=float(patch.strip_width),
                          pressure=p, px=px, py=py, slip_x=sx, slip_y=sy, a=a, b=b,
