@@ -60,7 +60,6 @@ def test_constant_curvature_gives_hertz_ellipse(A, B, N):
     load = np.sum(0.5 * np.pi * patch.half_length ** 2 / patch.half_length.max()) \
         * patch.strip_width * patch.p0
     assert load == pytest.approx(N, rel=1e-3)
-    # The approach is Hertz's: 3 N K(m) / (2 pi E* a_long).
     assert patch.centre == pytest.approx(0.0, abs=1e-3 * float(hertz.b))
 
 
