@@ -8,15 +8,13 @@ ellipse from the curvatures or the non-Hertzian patch from the separation
 creepages of a freely rolling wheelset with yaw angle ``psi`` give FASTSIM's
 tangential forces.
 
-The wheelset turns freely at ``omega = V / r_ref``: ``r_ref`` is solved so
-that the longitudinal creep forces exert no net torque on the axle.  Creepages and forces use the frames and formulas of
-:mod:`highfi.curving` (:func:`highfi.curving.creepages`): per contact x
+The wheelset turns freely, at the spin where the longitudinal creep forces
+exert no net torque on the axle, unless a spin is given.  Loads, creepages
+and forces are those of the curving solver's per-wheel kernel
+(:func:`highfi.curving.wheel_contact_forces`), in its frames: per contact x
 forward and y along the contact plane towards that wheel's field side; a
 positive curve radius turns to the right, making the left rail the high rail.
-
-Only the carrying point (zero gap) of each wheel is loaded here, with the
-normal force that balances the vertical wheel load, ``N = Q / cos(delta)``;
-sharing the load between two points is the curving solver's task.
+A wheelset state therefore gives here the same points as in the equilibrium.
 """
 
 from __future__ import annotations
@@ -28,8 +26,8 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from highfi.conditions import NORMAL_MODELS, TANGENTIAL_MODELS
-from highfi.curving import creepages
-from highfi.fastsim import FastsimResult, fastsim, fastsim_on_strips
+from highfi.curving import POINT_FIELDS, P_INDEX, creepages, wheel_contact_forces
+from highfi.fastsim import G_STEEL, NU_STEEL, FastsimResult, fastsim, fastsim_on_strips
 from highfi.geometry import FIELDS, SEPARATION_COLUMN, SIDES, ContactGeometry
 from highfi.hertz import (HERTZ_TABLE, HERTZ_TABLE_STEP, combined_modulus, hertz_kernel,
                           relative_curvatures)
@@ -104,11 +102,19 @@ def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi:
                     "normal_converged": patch.converged}
 
 
-def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N: float,
+def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N,
                       friction: float, yaw_rad: float = 0.0, radius_m: float = math.inf,
                       nx: int = 40, ny: int = 40, normal: str = "hertz",
-                      tangential: str = "fastsim") -> pd.DataFrame:
-    """Geometry, Hertz patch and FASTSIM forces at every contact point.
+                      tangential: str = "fastsim", spin: float | None = None) -> pd.DataFrame:
+    """Geometry, normal patch and FASTSIM forces at every contact point of a wheelset.
+
+    The loads and creep forces come from the curving solver's own per-wheel
+    kernel (:func:`highfi.curving.wheel_contact_forces`), so that a wheelset
+    state gives here exactly the points the equilibrium iterations see: each
+    wheel's vertical load is shared between its points by their elastic
+    approach (Hertz's load-approach law; a second point within the table's
+    gap tolerance takes load once the approach closes its gap), and the
+    vertical component of the lateral creep force enters that balance.
 
     Parameters
     ----------
@@ -116,8 +122,9 @@ def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N: 
         Table from :func:`highfi.geometry.contact_geometry`.
     shift_mm : float
         Lateral shift of the wheelset [mm] (positive towards the left rail).
-    wheel_load_N : float
-        Vertical load of each wheel on its rail [N], > 0.
+    wheel_load_N : float or (float, float)
+        Vertical load of each wheel on its rail, or of the (left, right)
+        wheels [N], > 0.
     friction : float
         Coefficient of friction, in (0, 1].
     yaw_rad : float
@@ -128,82 +135,91 @@ def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N: 
     nx, ny : int
         FASTSIM grid.
     normal : {"hertz", "non-hertzian"}
-        Normal-contact model (:data:`NORMAL_MODELS`, :func:`contact_patch`).
+        Normal-contact model of the reported patches (:data:`NORMAL_MODELS`,
+        :func:`contact_patch`); the loads are shared by Hertz's law in both.
     tangential : {"fastsim"}
         Tangential-contact model (:data:`TANGENTIAL_MODELS`).
+    spin : float, optional
+        Spin of the wheelset ``w`` (angular speed ``(V / r0)(1 + w)``); by
+        default the one at which the creep forces exert no torque on the axle.
 
     Returns
     -------
     DataFrame
         One row per present contact point with the geometry columns, ``loaded``,
         ``normal_force_N``, ``a_mm``, ``b_mm``, ``p0_MPa``, ``patch_width_mm``,
-        ``conformal``, the creepages ``xi``, ``eta``, ``phi_per_m`` and the
-        forces ``Fx_N``, ``Fy_N``, ``Mz_Nm`` (zero for an unloaded second
-        point), ``slip_fraction``.
+        ``conformal``, the creepages ``xi``, ``eta``, ``phi_per_m``, the forces
+        ``Fx_N``, ``Fy_N``, ``Mz_Nm`` on the wheel in the contact frame (zero for
+        an unloaded point), ``slip_fraction`` and the wheelset's ``spin``.
     """
     check_models(normal, tangential)
-    if not (math.isfinite(wheel_load_N) and wheel_load_N > 0):
+    loads = np.broadcast_to(np.asarray(wheel_load_N, dtype=float), (2,))
+    if not np.all(np.isfinite(loads) & (loads > 0)):
         raise ValueError(f"wheel_load_N must be positive, got {wheel_load_N!r}")
     if not (0 < friction <= 1):
         raise ValueError(f"friction must lie in (0, 1], got {friction!r}")
     if not (radius_m > 0):
         raise ValueError(f"radius_m must be positive (inf for straight track), got {radius_m!r}")
     row = geometry.interpolate(shift_mm)
-    wheel_offset_mm = 0.5 * geometry.track["back_to_back_mm"] + TAPE_CIRCLE_FROM_FLANGE_BACK_MM
-    r0 = geometry.track["wheel_radius_m"]
-    curvature = 0.0 if math.isinf(radius_m) else 1.0 / radius_m
-    points = []
-    for side_index, side in enumerate(SIDES):
-        sign = 1.0 if side_index == 0 else -1.0
-        gaps = np.where(row[side_index, :, 0] > 0, row[side_index, :, FIELDS.index("gap_mm")],
-                        np.inf)
-        for point in range(2):
-            if row[side_index, point, 0] <= 0:
-                continue
-            values = dict(zip(FIELDS[1:], row[side_index, point, 1:len(FIELDS)]))
-            delta = values["contact_angle_rad"]
-            r = values["rolling_radius_m"]
-            loaded = point == int(np.argmin(gaps))
-            N = wheel_load_N / math.cos(delta) if loaded else 0.0
-            conformal = relative_curvatures(delta, r, values["curvature_wheel_per_m"],
-                                            values["curvature_rail_per_m"])[2]
-            points.append(dict(side=side, point=point, sign=sign, values=values, loaded=loaded,
-                               N=N, conformal=bool(conformal), row=row[side_index, point],
-                               lateral_m=(wheel_offset_mm + values["wheel_contact_y_mm"]) * 1e-3))
+    P = np.zeros(len(P_INDEX))
+    for name, value in (("r0_m", geometry.track["wheel_radius_m"]),
+                        ("curvature_per_m", 0.0 if math.isinf(radius_m) else 1.0 / radius_m),
+                        ("mu_top", friction), ("mu_gauge", friction),
+                        ("wheel_offset_mm", 0.5 * geometry.track["back_to_back_mm"]
+                         + TAPE_CIRCLE_FROM_FLANGE_BACK_MM),
+                        ("e_star_Pa", _E_STAR), ("G_Pa", G_STEEL), ("nu", NU_STEEL)):
+        P[P_INDEX[name]] = value
+    scratch = np.empty((7, int(ny), int(nx)))
+    dx = np.empty(int(ny))
+    coeff = np.empty(3)
+    out = np.zeros((2, 2, len(POINT_FIELDS)))
 
-    def point_creepages(p, r_ref):
-        # The spin w of the curving solver: Omega = (V / r0)(1 + w) = V / r_ref.
-        return creepages(p["sign"], shift_mm * 1e-3, yaw_rad, r0 / r_ref - 1.0,
-                         p["values"]["rolling_radius_m"], r0, p["lateral_m"],
-                         p["values"]["contact_angle_rad"], curvature)
+    def axle_torque(w):
+        torque = 0.0
+        for s, sign in enumerate((1.0, -1.0)):
+            torque += wheel_contact_forces(P, row[s], sign, shift_mm * 1e-3, float(yaw_rad),
+                                           float(w), float(loads[s]), HERTZ_TABLE,
+                                           HERTZ_TABLE_STEP, scratch, dx, coeff, out[s])[2]
+        return torque
 
-    def solve(p, r_ref):
-        xi, eta, phi = point_creepages(p, r_ref)
-        return contact_patch(p["row"], p["N"], friction, xi, eta, phi, normal=normal, nx=nx,
-                             ny=ny, bound="parabolic")
-
-    def axle_torque(r_ref):
-        return sum(solve(p, r_ref)[0].Fx * p["values"]["rolling_radius_m"]
-                   for p in points if p["loaded"])
-
-    radii = [p["values"]["rolling_radius_m"] for p in points if p["loaded"]]
-    # The creepages xi fall monotonically with r_ref, the torque with them.
-    lo, hi = 0.9 * min(radii), 1.1 * max(radii)
-    r_ref = brentq(axle_torque, lo, hi, xtol=1e-12) if axle_torque(lo) * axle_torque(hi) < 0 \
-        else float(np.mean(radii))
+    if spin is None:
+        # The longitudinal creepages, and with them the torque, fall as the spin rises.
+        lo, hi = -0.05, 0.05
+        spin = brentq(axle_torque, lo, hi, xtol=1e-14) if axle_torque(lo) * axle_torque(hi) < 0 \
+            else 0.0
+    axle_torque(spin)
     records = []
-    for p in points:
-        record = {"side": p["side"], "point": p["point"], **p["values"], "loaded": p["loaded"],
-                  "normal_force_N": p["N"], "conformal": p["conformal"]}
-        xi, eta, phi = point_creepages(p, r_ref)
-        record.update(xi=xi, eta=eta, phi_per_m=phi)
-        if p["loaded"]:
-            result, patch = solve(p, r_ref)
-            record.update(a_mm=patch["a_mm"], b_mm=patch["b_mm"], p0_MPa=patch["p0_MPa"],
-                          patch_width_mm=patch["patch_width_mm"], Fx_N=result.Fx,
-                          Fy_N=result.Fy, Mz_Nm=result.Mz, slip_fraction=result.slip_fraction)
-        else:
-            record.update(a_mm=np.nan, b_mm=np.nan, p0_MPa=np.nan, patch_width_mm=np.nan,
-                          Fx_N=0.0, Fy_N=0.0, Mz_Nm=0.0, slip_fraction=np.nan)
-        records.append(record)
+    for s, side in enumerate(SIDES):
+        for k in range(2):
+            if row[s, k, 0] <= 0:
+                continue
+            values = dict(zip(FIELDS[1:], row[s, k, 1:len(FIELDS)]))
+            point = dict(zip(POINT_FIELDS, out[s, k]))
+            loaded = point["loaded"] > 0
+            conformal = relative_curvatures(values["contact_angle_rad"],
+                                            values["rolling_radius_m"],
+                                            values["curvature_wheel_per_m"],
+                                            values["curvature_rail_per_m"])[2]
+            record = {"side": side, "point": k, **values, "loaded": bool(loaded),
+                      "normal_force_N": point["normal_force_N"], "conformal": bool(conformal),
+                      "spin": float(spin)}
+            if loaded:
+                result, patch = contact_patch(row[s, k], point["normal_force_N"], point["mu"],
+                                              point["xi"], point["eta"], point["phi_per_m"],
+                                              normal=normal, nx=nx, ny=ny, bound="parabolic")
+                record.update(xi=point["xi"], eta=point["eta"], phi_per_m=point["phi_per_m"],
+                              a_mm=patch["a_mm"], b_mm=patch["b_mm"], p0_MPa=patch["p0_MPa"],
+                              patch_width_mm=patch["patch_width_mm"], Fx_N=result.Fx,
+                              Fy_N=result.Fy, Mz_Nm=result.Mz,
+                              slip_fraction=result.slip_fraction)
+            else:
+                lateral = (P[P_INDEX["wheel_offset_mm"]] + values["wheel_contact_y_mm"]) * 1e-3
+                xi, eta, phi = creepages(1.0 if s == 0 else -1.0, shift_mm * 1e-3, yaw_rad, spin,
+                                         values["rolling_radius_m"], P[P_INDEX["r0_m"]],
+                                         lateral, values["contact_angle_rad"],
+                                         P[P_INDEX["curvature_per_m"]])
+                record.update(xi=xi, eta=eta, phi_per_m=phi, a_mm=np.nan, b_mm=np.nan,
+                              p0_MPa=np.nan, patch_width_mm=np.nan, Fx_N=0.0, Fy_N=0.0,
+                              Mz_Nm=0.0, slip_fraction=np.nan)
+            records.append(record)
     return pd.DataFrame.from_records(records)

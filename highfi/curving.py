@@ -70,8 +70,8 @@ from highfi.geometry import interpolate_row
 from highfi.hertz import HERTZ_TABLE, HERTZ_TABLE_STEP, hertz_kernel
 from highfi.kalker import kalker_coefficients_scalar
 
-__all__ = ["solve_curving", "creepages", "gauge_weight", "P_INDEX", "POINT_FIELDS", "GRAVITY", "TRACK_BASE_M",
-           "CONVERGED_RESIDUAL"]
+__all__ = ["solve_curving", "creepages", "gauge_weight", "wheel_contact_forces", "P_INDEX",
+           "POINT_FIELDS", "GRAVITY", "TRACK_BASE_M", "CONVERGED_RESIDUAL"]
 
 GRAVITY = 9.81
 #: Half width of the transition from rail-top to gauge-face friction [rad].
@@ -151,12 +151,35 @@ def _flexibilities(a, b, G, nu, coeff):
 
 
 @njit(cache=True)
-def _wheel_side(P, row_side, sign, shift_m, yaw, spin_w, wheel_load, htab, hstep, scratch, dx,
+def wheel_contact_forces(P, row_side, sign, shift_m, yaw, spin_w, wheel_load, htab, hstep, scratch, dx,
                 coeff, out):
     """Contact forces of one wheel: load sharing, Hertz and FASTSIM per point.
 
-    ``out`` (shape (2, len(POINT_FIELDS))) receives the points; returns the
-    wheel's lateral force, yaw moment and axle torque contributions.
+    Parameters
+    ----------
+    P : ndarray
+        Parameter vector (:data:`P_INDEX`); the wheel radius, curvature,
+        friction, wheel offset and elastic constants are read from it.
+    row_side : ndarray, shape (2, F)
+        The wheel's contact points from the contact-geometry table.
+    sign : float
+        +1 for the left wheel, -1 for the right one.
+    shift_m, yaw, spin_w : float
+        Wheelset state: lateral shift [m], yaw [rad], spin ``w`` [-].
+    wheel_load : float
+        Vertical load the wheel's points carry together [N].
+    htab, hstep : ndarray, float
+        :data:`highfi.hertz.HERTZ_TABLE` and its step.
+    scratch, dx, coeff : ndarray
+        FASTSIM work arrays, shapes (7, ny, nx), (ny,) and (3,).
+    out : ndarray, shape (2, len(POINT_FIELDS))
+        Receives the points.
+
+    Returns
+    -------
+    (fy, mz, torque) : tuple of float
+        The wheel's lateral force [N] and yaw moment [N m] on the wheelset
+        (track frame) and its contribution to the axle torque [N m].
     """
     e_star = P[_ESTAR]
     r0 = P[_R0]
@@ -307,7 +330,7 @@ def _residual(X, P, table, shift0_mm, step_mm, lo_mm, hi_mm, htab, hstep, scratc
         for s in range(2):
             sign = 1.0 if s == 0 else -1.0
             wheel_load = 0.5 * Q + sign * transfer
-            f, m, t = _wheel_side(P, row[s], sign, y_eval * 1e-3, psi, w, wheel_load, htab,
+            f, m, t = wheel_contact_forces(P, row[s], sign, y_eval * 1e-3, psi, w, wheel_load, htab,
                                   hstep, scratch, dx, coeff, points[i, s])
             fy += f
             mz += m

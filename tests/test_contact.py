@@ -17,19 +17,39 @@ def geometry():
 
 
 def loaded(frame):
-    return frame[frame.loaded].set_index("side")
+    """The carrying point of each wheel (the loaded one with the largest normal force)."""
+    frame = frame[frame.loaded].sort_values("normal_force_N", ascending=False)
+    return frame.drop_duplicates("side").set_index("side")
+
+
+def vertical_load(frame, side):
+    """Vertical force of a wheel's points: normal force and the lateral creep force's share."""
+    points = frame[(frame.side == side) & frame.loaded]
+    return float(np.sum(points.normal_force_N * np.cos(points.contact_angle_rad)
+                        + points.Fy_N * np.sin(points.contact_angle_rad)))
 
 
 def test_centred_wheelset_is_symmetric_and_free_of_longitudinal_creep(geometry):
-    frame = loaded(wheelset_contacts(geometry, 0.0, 50e3, 0.3))
+    full = wheelset_contacts(geometry, 0.0, 50e3, 0.3)
+    frame = loaded(full)
     left, right = frame.loc["left"], frame.loc["right"]
-    assert left.xi == pytest.approx(0, abs=1e-12) and right.xi == pytest.approx(0, abs=1e-12)
     # Mirror images: the same spin and lateral force towards each wheel's field side,
     # so the spin forces cancel across the wheelset.
     assert left.phi_per_m == pytest.approx(right.phi_per_m)
     assert left.phi_per_m == pytest.approx(-np.sin(left.contact_angle_rad) / left.rolling_radius_m)
     assert left.Fy_N == pytest.approx(right.Fy_N, rel=1e-9)
-    assert left.normal_force_N == pytest.approx(50e3 / np.cos(left.contact_angle_rad))
+    # S1002 on UIC60 touches at two points 0.008 mm apart in gap when centred: both
+    # carry load, one driven and one braked, and no wheel is driven as a whole.
+    for side in ("left", "right"):
+        points = full[(full.side == side) & full.loaded]
+        assert len(points) == 2
+        assert np.sum(points.Fx_N * points.rolling_radius_m) == pytest.approx(
+            0, abs=1e-6 * np.abs(points.Fx_N).max())
+        # Each wheel's points together carry its vertical load.
+        assert vertical_load(full, side) == pytest.approx(50e3, rel=2e-3)
+    # At a prescribed spin w = 0 on straight track each point creeps by 1 - r / r0.
+    fixed = wheelset_contacts(geometry, 0.0, 50e3, 0.3, spin=0.0)
+    np.testing.assert_allclose(fixed.xi, 1.0 - fixed.rolling_radius_m / 0.46, atol=1e-12)
 
 
 def test_shifted_wheelset_creeps_in_opposite_directions(geometry):
@@ -91,3 +111,34 @@ def test_cli_bad_input_gives_one_line_error(capsys, argv, words):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert words in err and err.count("\n") == 1
+
+
+def test_one_path_one_answer_with_the_curving_solver():
+    """The curving solver's points at its converged state are wheelset_contacts' points."""
+    import highfi
+    from highfi.curving import GRAVITY, POINT_FIELDS, TRACK_BASE_M, solve_curving
+    from highfi.simulation import _parameters, scenario_geometry
+    from highfi.vehicle import preset
+
+    scenario = highfi.Scenario(vehicle="passenger", radius_m=800.0, speed_kmh=100.0,
+                               cant_mm=80.0, friction=0.4)
+    vehicle = preset(scenario.vehicle)
+    geometry = scenario_geometry(scenario, vehicle.wheel_radius_m)
+    X, points, _, residual = solve_curving(_parameters(scenario), geometry)
+    assert residual < 1e-4
+    Q = scenario.axle_load_kN * 1e3
+    transfer = Q * scenario.lateral_acceleration_m_per_s2 * vehicle.cg_height_m / (
+        GRAVITY * TRACK_BASE_M)
+    names = ("normal_force_N", "xi", "eta", "phi_per_m", "Fx_N", "Fy_N", "Mz_Nm")
+    for i in range(2):
+        frame = wheelset_contacts(geometry, X[3 * i] * 1e3, (0.5 * Q + transfer, 0.5 * Q - transfer),
+                                  scenario.friction, yaw_rad=X[3 * i + 1],
+                                  radius_m=scenario.radius_m, nx=20, ny=20, spin=X[3 * i + 2])
+        for s, side in enumerate(("left", "right")):
+            for k in range(2):
+                if points[i, s, k, 0] <= 0:
+                    continue
+                row = frame[(frame.side == side) & (frame.point == k)].iloc[0]
+                expected = dict(zip(POINT_FIELDS, points[i, s, k]))
+                for name in names:
+                    assert row[name] == pytest.approx(expected[name], rel=1e-9, abs=1e-9)
