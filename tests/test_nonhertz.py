@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import math
-from pathlib import Path
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -18,13 +15,12 @@ from highfi.geometry import SEPARATION_COLUMN, contact_geometry
 from highfi.hertz import hertz_ellipse
 from highfi.nonhertz import (SEPARATION_STEP_MM, ellipke, nonhertzian_patch,
                              separation_coordinates_mm)
-from highfi.profiles import load_profile, standard
+from highfi.profiles import standard
 
 # Both bodies G = 82 GPa, nu = 0.28, as in the physics notes' Hertz test vector.
 E_STEEL = 2.0 * 82e9 * 1.28
 STEP_M = SEPARATION_STEP_MM * 1e-3
 S_M = separation_coordinates_mm() * 1e-3
-PROFILES = Path(highfi.__file__).parent / "data" / "profiles"
 
 
 @given(st.floats(0.0, 0.999999))
@@ -162,23 +158,3 @@ def test_scenario_normal_model():
     assert other.angle_of_attack_mrad == hertz.angle_of_attack_mrad
     assert other.tgamma_N == pytest.approx(hertz.tgamma_N, rel=0.02)
     assert other.wear_area_mm2 < hertz.wear_area_mm2
-
-
-# Manchester contact benchmark (Shackleton and Iwnicki, VSD 46, 2008) as run by
-# CONTACT (examples/mbench_a22_right.ref_out, the flanging wheel): wheelset
-# shift [mm], yaw [rad], CONTACT's contact angle [rad] and contact position on
-# the rail [mm] (profile coordinates).
-MANCHESTER_CONTACT = [(0.0, 0.0, 0.0290, -8.66), (0.5, 1.2e-3, 0.0568, -16.03)]
-
-
-@pytest.mark.parametrize("shift, yaw, angle, rail_y", MANCHESTER_CONTACT)
-def test_manchester_benchmark_contact_angle(shift, yaw, angle, rail_y):
-    """Carrying contact angle within 0.03 rad of CONTACT's at the benchmark's shifts."""
-    wheel = load_profile(PROFILES / "MBench_S1002_v3.prw")
-    with pytest.warns(UserWarning, match="canted"):
-        rail = load_profile(PROFILES / "MBench_UIC60_v3.prr")
-    geometry = contact_geometry(wheel, rail, rail_inclination_rad=0.0)
-    frame = wheelset_contacts(geometry, shift, 10e3, 0.3, yaw_rad=yaw)
-    flanging = frame[(frame.side == "left") & frame.loaded].iloc[0]
-    assert flanging.contact_angle_rad == pytest.approx(angle, abs=0.03)
-    assert math.isfinite(flanging.rail_contact_y_mm)

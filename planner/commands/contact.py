@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+from highfi.conditions import NORMAL_MODELS
 from planner.commands.table import format_table
 
 _COLUMNS = (
@@ -45,8 +46,49 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--inclination", type=float, default=40.0,
                         help="rail inclination 1:N, give N (default 40)")
     parser.add_argument("--gauge-mm", type=float, default=1435.0, help="track gauge [mm]")
+    parser.add_argument("--normal", default="hertz", choices=NORMAL_MODELS,
+                        help="normal contact: Hertz's ellipse or the non-Hertzian patch from the "
+                             "profiles (default hertz)")
+    parser.add_argument("--benchmark", choices=("manchester",), default=None,
+                        help="instead of one shift: reproduce the Manchester contact benchmark "
+                             "(case A-2.2, MBench profiles, 0-10 mm) beside CONTACT's results")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.set_defaults(run=run)
+
+
+_BENCHMARK_COLUMNS = (
+    ("shift_mm", "y_mm", "{:.1f}"), ("points", "pts", "{}"),
+    ("contact_angle_rad", "angle", "{:.4f}"), ("contact_contact_angle_rad", "CONTACT", "{:.4f}"),
+    ("delta_r_mm", "dr_mm", "{:.3f}"), ("contact_delta_r_mm", "CONTACT", "{:.3f}"),
+    ("wheel_y_mm", "y_wheel", "{:.2f}"), ("contact_wheel_y_mm", "CONTACT", "{:.2f}"),
+    ("normal_force_N", "N_kN", "{:.2f}"), ("contact_normal_force_N", "CONTACT", "{:.2f}"),
+    ("xi", "xi", "{:.2e}"), ("contact_xi", "CONTACT", "{:.2e}"),
+    ("eta", "eta", "{:.2e}"), ("contact_eta", "CONTACT", "{:.2e}"),
+    ("phi_per_m", "phi_1/m", "{:.3f}"), ("contact_phi_per_m", "CONTACT", "{:.3f}"),
+    ("Fx_N", "Fx_kN", "{:.3f}"), ("contact_Fx_N", "CONTACT", "{:.3f}"),
+    ("Fy_N", "Fy_kN", "{:.3f}"), ("contact_Fy_N", "CONTACT", "{:.3f}"),
+)
+
+
+def _run_benchmark(args) -> int:
+    from highfi.manchester import manchester_benchmark
+
+    table = manchester_benchmark(normal=args.normal)
+    if args.json:
+        print(table.to_json(orient="records", indent=2))
+        return 0
+    kilo = {"normal_force_N", "contact_normal_force_N", "Fx_N", "contact_Fx_N", "Fy_N",
+            "contact_Fy_N"}
+    print("Manchester contact benchmark, case A-2.2 (Shackleton and Iwnicki 2008): S1002 on "
+          "UIC60 1:40, 10 kN per wheel, friction 0.3; the flanging wheel, ours (normal "
+          f"{args.normal}, FASTSIM) beside CONTACT's exact-theory results")
+    print(format_table(table.to_dict("records"), _BENCHMARK_COLUMNS,
+                       scale={k: 1e3 for k in kilo}))
+    angle = (table.contact_angle_rad - table.contact_contact_angle_rad).abs().max()
+    radius = (table.delta_r_mm - table.contact_delta_r_mm).abs().max()
+    print(f"largest differences: contact angle {angle:.4f} rad, rolling-radius difference "
+          f"{radius:.3f} mm. Forces on the wheel, this project's frames.")
+    return 0
 
 
 def run(args) -> int:
@@ -55,6 +97,8 @@ def run(args) -> int:
     from highfi.geometry import contact_geometry
     from highfi.profiles import profile_from_spec
 
+    if args.benchmark == "manchester":
+        return _run_benchmark(args)
     if not args.inclination > 0:
         raise ValueError(f"--inclination must be positive (1:N), got {args.inclination}")
     for name in ("shift_mm", "yaw_mrad"):
@@ -66,7 +110,7 @@ def run(args) -> int:
                                 gauge_mm=args.gauge_mm)
     contacts = wheelset_contacts(geometry, args.shift_mm, args.wheel_load_kN * 1e3,
                                  args.friction, yaw_rad=args.yaw_mrad * 1e-3,
-                                 radius_m=args.radius_m)
+                                 radius_m=args.radius_m, normal=args.normal)
     roll = float(geometry.interpolate_roll(args.shift_mm))
     conicity = geometry.equivalent_conicity(3.0)
     if args.json:
