@@ -10,5 +10,7 @@ LUBRICATION_STATES = ("dry", "wet", "greased")
 #: curvatures at the contact point, or the non-Hertzian patch from the
 #: profiles' separation across it (:mod:`highfi.nonhertz`).
 NORMAL_MODELS = ("hertz", "non-hertzian")
-#: Tangential-contact models.
-TANGENTIAL_MODELS = ("fastsim",)
+#: Tangential-contact models: Kalker's FASTSIM (three flexibilities), or
+#: Kalker's exact half-space theory of steady rolling (:mod:`highfi.halfspace`),
+#: which resolves spin-dominated contacts at a thousand times the cost.
+TANGENTIAL_MODELS = ("fastsim", "exact")

@@ -29,6 +29,7 @@ from highfi.conditions import NORMAL_MODELS, TANGENTIAL_MODELS
 from highfi.curving import POINT_FIELDS, P_INDEX, creepages, wheel_contact_forces
 from highfi.fastsim import G_STEEL, NU_STEEL, FastsimResult, fastsim, fastsim_on_strips
 from highfi.geometry import FIELDS, SEPARATION_COLUMN, SIDES, ContactGeometry
+from highfi.halfspace import exact_rolling, exact_rolling_on_strips
 from highfi.hertz import (HERTZ_TABLE, HERTZ_TABLE_STEP, combined_modulus, hertz_kernel,
                           relative_curvatures)
 from highfi.nonhertz import SEPARATION_STEP_MM, nonhertzian_patch
@@ -37,6 +38,8 @@ from highfi.profiles import TAPE_CIRCLE_FROM_FLANGE_BACK_MM
 __all__ = ["wheelset_contacts", "contact_patch", "NORMAL_MODELS", "TANGENTIAL_MODELS"]
 
 _E_STAR = combined_modulus()
+#: Largest grid (cells per strip and strips) of the exact tangential solver.
+EXACT_CELLS = 20
 
 
 
@@ -51,7 +54,8 @@ def check_models(normal: str, tangential: str) -> None:
 
 def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi: float,
                   eta: float, phi: float, normal: str = "hertz", nx: int = 40, ny: int = 40,
-                  bound: str = "elliptic") -> tuple[FastsimResult, dict]:
+                  bound: str = "elliptic", tangential: str = "fastsim"
+                  ) -> tuple[FastsimResult, dict]:
     """Normal and tangential solution of one loaded contact point.
 
     Parameters
@@ -66,9 +70,13 @@ def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi:
     normal : {"hertz", "non-hertzian"}
         Normal-contact model (:data:`NORMAL_MODELS`).
     nx, ny : int
-        FASTSIM grid (cells per strip, strips).
+        FASTSIM grid (cells per strip, strips).  The exact solver uses at
+        most :data:`EXACT_CELLS` of each, whatever is asked: its cost grows
+        with the square of the cells.
     bound : {"elliptic", "parabolic"}
-        Pressure of FASTSIM's traction bound.
+        Pressure of the traction bound.
+    tangential : {"fastsim", "exact"}
+        Tangential-contact model (:data:`TANGENTIAL_MODELS`).
 
     Returns
     -------
@@ -79,6 +87,9 @@ def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi:
         ``patch_centre_mm`` (pressure centre along the contact plane from the
         contact point), ``normal_converged``.
     """
+    check_models(normal, tangential)
+    if tangential == "exact":
+        nx, ny = min(nx, EXACT_CELLS), min(ny, EXACT_CELLS)
     values = dict(zip(FIELDS, point[:len(FIELDS)]))
     A, B, _ = relative_curvatures(values["contact_angle_rad"], values["rolling_radius_m"],
                                   values["curvature_wheel_per_m"],
@@ -87,16 +98,27 @@ def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi:
         # The tabulated Hertz solution of the curving solver, so that both give one answer.
         a, b, p0, _ = hertz_kernel(float(A), float(B), normal_force_N, _E_STAR, HERTZ_TABLE,
                                    HERTZ_TABLE_STEP)
-        result = fastsim(a, b, normal_force_N, friction, xi, eta, phi, nx=nx, ny=ny, bound=bound)
+        if tangential == "exact":
+            result = exact_rolling(a, b, normal_force_N, friction, xi, eta, phi, nx=nx, ny=ny,
+                                   bound=bound)
+        else:
+            result = fastsim(a, b, normal_force_N, friction, xi, eta, phi, nx=nx, ny=ny,
+                             bound=bound)
         return result, {"a_mm": a * 1e3, "b_mm": b * 1e3, "p0_MPa": p0 / 1e6,
                         "patch_width_mm": 2e3 * b, "patch_centre_mm": 0.0,
                         "normal_converged": True}
-    if normal != "non-hertzian":
-        raise ValueError(f"normal must be one of {', '.join(NORMAL_MODELS)}, got {normal!r}")
     separation_m = np.asarray(point[SEPARATION_COLUMN:], dtype=float) * 1e-3
     patch = nonhertzian_patch(separation_m, SEPARATION_STEP_MM * 1e-3, float(A), normal_force_N,
                               ny=ny)
-    result = fastsim_on_strips(patch, friction, xi, eta, phi, nx=nx, bound=bound)
+    if tangential == "exact":
+        relative = patch.half_length / patch.half_length.max()
+        a_eq, b_eq = patch.equivalent_semi_axes
+        result = exact_rolling_on_strips(patch.strip_y, patch.half_length,
+                                         relative if bound == "elliptic" else relative ** 2,
+                                         patch.strip_width, a_eq, b_eq, normal_force_N, friction,
+                                         xi, eta, phi, nx=nx, bound=bound)
+    else:
+        result = fastsim_on_strips(patch, friction, xi, eta, phi, nx=nx, bound=bound)
     return result, {"a_mm": result.a * 1e3, "b_mm": result.b * 1e3, "p0_MPa": patch.p0 / 1e6,
                     "patch_width_mm": patch.width * 1e3, "patch_centre_mm": patch.centre * 1e3,
                     "normal_converged": patch.converged}
@@ -137,8 +159,9 @@ def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N,
     normal : {"hertz", "non-hertzian"}
         Normal-contact model of the reported patches (:data:`NORMAL_MODELS`,
         :func:`contact_patch`); the loads are shared by Hertz's law in both.
-    tangential : {"fastsim"}
-        Tangential-contact model (:data:`TANGENTIAL_MODELS`).
+    tangential : {"fastsim", "exact"}
+        Tangential-contact model of the reported patches (:data:`TANGENTIAL_MODELS`);
+        the loads and the spin come from FASTSIM in both.
     spin : float, optional
         Spin of the wheelset ``w`` (angular speed ``(V / r0)(1 + w)``); by
         default the one at which the creep forces exert no torque on the axle.
@@ -206,7 +229,8 @@ def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N,
             if loaded:
                 result, patch = contact_patch(row[s, k], point["normal_force_N"], point["mu"],
                                               point["xi"], point["eta"], point["phi_per_m"],
-                                              normal=normal, nx=nx, ny=ny, bound="parabolic")
+                                              normal=normal, nx=nx, ny=ny, bound="parabolic",
+                                              tangential=tangential)
                 record.update(xi=point["xi"], eta=point["eta"], phi_per_m=point["phi_per_m"],
                               a_mm=patch["a_mm"], b_mm=patch["b_mm"], p0_MPa=patch["p0_MPa"],
                               patch_width_mm=patch["patch_width_mm"], Fx_N=result.Fx,

@@ -50,14 +50,16 @@ from highfi.kalker import kalker_coefficients, kalker_coefficients_scalar
 
 __all__ = ["FastsimResult", "fastsim", "fastsim_on_strips", "fastsim_kernel",
            "fastsim_strips_kernel", "flexibilities", "kalker_coefficients",
-           "BOUND_PARABOLIC", "BOUND_ELLIPTIC", "G_STEEL", "NU_STEEL"]
+           "check_inputs", "BOUND_CODES", "BOUND_PARABOLIC", "BOUND_ELLIPTIC", "G_STEEL",
+           "NU_STEEL"]
 
 BOUND_PARABOLIC = 0
 BOUND_ELLIPTIC = 1
 #: Shear modulus [Pa] and Poisson's ratio of wheel and rail steel.
 G_STEEL = 82e9
 NU_STEEL = 0.28
-_BOUNDS = {"parabolic": BOUND_PARABOLIC, "elliptic": BOUND_ELLIPTIC, "hertz": BOUND_ELLIPTIC}
+#: Traction-bound names and their kernel codes.
+BOUND_CODES = {"parabolic": BOUND_PARABOLIC, "elliptic": BOUND_ELLIPTIC, "hertz": BOUND_ELLIPTIC}
 
 
 @dataclass(slots=True)
@@ -310,7 +312,7 @@ def _solve(a, b, N, mu, xi, eta, phi, G, nu, bound, dx, fields):
                           fields[6])
 
 
-def _check_inputs(a, b, N, mu, xi, eta, phi, G, nu, nx, ny, bound):
+def check_inputs(a, b, N, mu, xi, eta, phi, G, nu, nx, ny, bound):
     """Raise a one-line ValueError naming the first impossible input."""
     checks = (
         ("a", a, a > 0, "> 0 m"), ("b", b, b > 0, "> 0 m"), ("N", N, N >= 0, ">= 0 N"),
@@ -324,8 +326,8 @@ def _check_inputs(a, b, N, mu, xi, eta, phi, G, nu, nx, ny, bound):
     for name, value in (("nx", nx), ("ny", ny)):
         if int(value) != value or value < 2:
             raise ValueError(f"fastsim: {name} must be an integer >= 2, got {value!r}")
-    if bound not in _BOUNDS:
-        raise ValueError(f"fastsim: bound must be one of {sorted(_BOUNDS)}, got {bound!r}")
+    if bound not in BOUND_CODES:
+        raise ValueError(f"fastsim: bound must be one of {sorted(BOUND_CODES)}, got {bound!r}")
 
 
 def fastsim(a, b, N, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=40, ny=40,
@@ -360,13 +362,13 @@ def fastsim(a, b, N, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=40, ny=40,
     FastsimResult
         Totals ``Fx, Fy`` [N], ``Mz`` [N m] and the per-cell fields.
     """
-    _check_inputs(a, b, N, mu, xi, eta, phi, G, nu, nx, ny, bound)
+    check_inputs(a, b, N, mu, xi, eta, phi, G, nu, nx, ny, bound)
     a, b, N, mu = float(a), float(b), float(N), float(mu)
     xi, eta, phi = float(xi), float(eta), float(phi)
     nx, ny = int(nx), int(ny)
     dx = np.empty(ny)
     fields = np.empty((7, ny, nx))
-    Fx, Fy, Mz = _solve(a, b, N, mu, xi, eta, phi, float(G), float(nu), _BOUNDS[bound], dx,
+    Fx, Fy, Mz = _solve(a, b, N, mu, xi, eta, phi, float(G), float(nu), BOUND_CODES[bound], dx,
                         fields)
     x, y, p, px, py, sx, sy = fields
     return FastsimResult(Fx=Fx, Fy=Fy, Mz=Mz, x=x, y=y, dx=dx, dy=2.0 * b / ny,
@@ -397,9 +399,9 @@ def fastsim_on_strips(patch, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=40,
         and the flexibilities are taken.
     """
     a, b = patch.equivalent_semi_axes
-    _check_inputs(a, b, patch.N, mu, xi, eta, phi, G, nu, nx, patch.strip_y.size, bound)
+    check_inputs(a, b, patch.N, mu, xi, eta, phi, G, nu, nx, patch.strip_y.size, bound)
     half = np.ascontiguousarray(patch.half_length, dtype=float)
-    code = _BOUNDS[bound]
+    code = BOUND_CODES[bound]
     relative = half / half.max()
     amplitude = relative ** 2 if code == BOUND_PARABOLIC else relative
     ny = half.size

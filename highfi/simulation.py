@@ -131,8 +131,10 @@ class Scenario:
         Hertz's ellipse, or the non-Hertzian patch from the profiles'
         separation (:mod:`highfi.nonhertz`).  The curving equilibrium itself
         uses Hertz's ellipses in both cases.
-    tangential : {"fastsim"}
-        Tangential-contact model.
+    tangential : {"fastsim", "exact"}
+        Tangential-contact model of the damage patches: FASTSIM, or Kalker's
+        exact half-space theory on a 20 x 20 grid (:mod:`highfi.halfspace`,
+        about half a second a patch).  The equilibrium uses FASTSIM in both.
     """
 
     vehicle: str = "passenger"
@@ -297,7 +299,8 @@ def _patch_damage(scenario, point, geometry_point, params, grade_factor):
     """
     f = dict(zip(POINT_FIELDS, point))
     patch, shape = contact_patch(geometry_point, f["normal_force_N"], f["mu"], f["xi"], f["eta"],
-                                 f["phi_per_m"], normal=scenario.normal, bound="elliptic")
+                                 f["phi_per_m"], normal=scenario.normal, bound="elliptic",
+                                 tangential=scenario.tangential)
     tgamma = patch_tgamma(patch)
     # Lubrication scales every wear coefficient of the map alike.
     wear = archard_wear(patch, scenario.speed_m_per_s, hardness_pa(scenario.hardness_HB), "dry",

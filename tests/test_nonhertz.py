@@ -139,7 +139,7 @@ def test_contact_patch_errors(s1002_uic60):
     with pytest.raises(ValueError, match="normal must be one of hertz, non-hertzian"):
         contact_patch(point, 5e4, 0.3, 0.0, 0.0, 0.0, normal="kp")
     with pytest.raises(ValueError, match="tangential must be one of fastsim"):
-        wheelset_contacts(s1002_uic60, 0.0, 5e4, 0.3, tangential="exact")
+        wheelset_contacts(s1002_uic60, 0.0, 5e4, 0.3, tangential="polach")
     with pytest.raises(ValueError, match="separation_m must be 1-D with an odd number"):
         nonhertzian_patch(np.zeros(4), STEP_M, 1.0, 1e4)
     with pytest.raises(ValueError, match="N must be positive"):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 
-from highfi.conditions import NORMAL_MODELS
+from highfi.conditions import NORMAL_MODELS, TANGENTIAL_MODELS
 from planner.commands.table import format_table
 
 _COLUMNS = (
@@ -49,6 +49,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--normal", default="hertz", choices=NORMAL_MODELS,
                         help="normal contact: Hertz's ellipse or the non-Hertzian patch from the "
                              "profiles (default hertz)")
+    parser.add_argument("--tangential", default="fastsim", choices=TANGENTIAL_MODELS,
+                        help="tangential contact: FASTSIM or Kalker's exact half-space theory "
+                             "(20 x 20 cells, about 0.5 s a point) (default fastsim)")
     parser.add_argument("--benchmark", choices=("manchester",), default=None,
                         help="instead of one shift: reproduce the Manchester contact benchmark "
                              "(case A-2.2, MBench profiles, 0-10 mm) beside CONTACT's results")
@@ -110,7 +113,8 @@ def run(args) -> int:
                                 gauge_mm=args.gauge_mm)
     contacts = wheelset_contacts(geometry, args.shift_mm, args.wheel_load_kN * 1e3,
                                  args.friction, yaw_rad=args.yaw_mrad * 1e-3,
-                                 radius_m=args.radius_m, normal=args.normal)
+                                 radius_m=args.radius_m, normal=args.normal,
+                                 tangential=args.tangential)
     roll = float(geometry.interpolate_roll(args.shift_mm))
     conicity = geometry.equivalent_conicity(3.0)
     if args.json:
