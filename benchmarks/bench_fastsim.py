@@ -11,7 +11,11 @@ Then the non-Hertzian patch (:mod:`highfi.nonhertz`) at the S1002/UIC60
 gauge corner: its shape beside Hertz's and the time of the patch, of FASTSIM
 on it, and of the whole point (patch and FASTSIM) against the Hertz point.
 
-Run: ``python benchmarks/bench_fastsim.py [--repeats N]``
+Last, Kalker's exact theory (:mod:`highfi.halfspace`) on CONTACT's combined
+lateral-and-spin example: time per call and the errors of it and of FASTSIM
+against CONTACT's exact-theory result, measured in the same run.
+
+Run: ``python benchmarks/bench_fastsim.py [--repeats N] [--fine]``
 """
 
 from __future__ import annotations
@@ -64,6 +68,9 @@ def cold_compile_seconds() -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=15)
+    parser.add_argument("--fine", action="store_true",
+                        help="also solve CONTACT's spin example with the exact solver on 40 x 40 "
+                             "cells, CONTACT's own resolution (about a minute)")
     args = parser.parse_args()
 
     start = time.perf_counter()
@@ -93,6 +100,8 @@ def main() -> None:
           f"smallest {min(ratios):.1f}x")
     print()
     non_hertzian(args.repeats)
+    print()
+    exact_theory(args.repeats, args.fine)
 
 
 def non_hertzian(repeats: int) -> None:
@@ -131,6 +140,32 @@ def non_hertzian(repeats: int) -> None:
           f"{other['patch_width_mm']:.2f} mm (equivalent ellipse), {other['p0_MPa']:.0f} MPa")
     for name, seconds in timings.items():
         print(f"{name:48s} {seconds * 1e6:9.1f} us")
+
+
+
+def exact_theory(repeats: int, fine: bool) -> None:
+    """Exact theory and FASTSIM against CONTACT's fastsim example, case 1 (exact theory)."""
+    from highfi.fastsim import fastsim
+    from highfi.halfspace import exact_rolling
+
+    case = dict(a=8e-3, b=4e-3, N=82e3, mu=0.3, xi=0.0, eta=-6.25e-4, phi=0.625)
+    exact_fy, exact_mz = -14.94e3, -48.21
+    print("CONTACT's exact theory, a = 8 mm, b = 4 mm, N = 82 kN, eta = -6.25e-4, "
+          f"phi = 0.625 1/m: Fy = {exact_fy / 1e3:.2f} kN, Mz = {exact_mz:.2f} N m")
+    rows = [("FASTSIM 40 x 40, parabolic bound", lambda: fastsim(**case), 500),
+            ("FASTSIM 40 x 40, elliptic bound", lambda: fastsim(**case, bound="elliptic"), 500),
+            ("exact theory 20 x 20", lambda: exact_rolling(**case), 1)]
+    if fine:
+        rows.append(("exact theory 40 x 40", lambda: exact_rolling(**case, nx=40, ny=40), 1))
+    start = time.perf_counter()
+    exact_rolling(**case, nx=4, ny=4)
+    print(f"exact solver, first call (compile or cache load): "
+          f"{(time.perf_counter() - start) * 1e3:.0f} ms")
+    for name, call, number in rows:
+        result = call()
+        seconds = median_time(call, max(1, repeats // 5) if number == 1 else repeats, number)
+        print(f"{name:36s} {seconds * 1e3:10.3f} ms   Fy {100 * (result.Fy / exact_fy - 1):+6.1f} %"
+              f"   Mz {100 * (result.Mz / exact_mz - 1):+6.1f} %")
 
 
 if __name__ == "__main__":
