@@ -206,62 +206,70 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
     Other parameters and the outputs are those of :func:`fastsim_kernel`.
     """
     ny, nx = p.shape
-    # Pressure shape on the grid, normalised afterwards to carry exactly N.
+    # Along every strip the cell centres sit at the same fractions of its half
+    # length, x_i / half_j = 1 - (2 i + 1) / nx, so the pressure shape is
+    # amplitude_j q_i with one q per cell column, and the load of the grid is
+    # sum_j amplitude_j dx_j dy times sum_i q_i.
+    q = np.empty(nx)
+    q_sum = 0.0
+    for i in range(nx):
+        u = 1.0 - (2.0 * i + 1.0) / nx
+        r = 1.0 - u * u
+        q[i] = r if bound == BOUND_PARABOLIC else np.sqrt(r)
+        q_sum += q[i]
     total = 0.0
     for j in range(ny):
-        yj = strip_y[j]
-        hj = half[j]
-        dxj = 2.0 * hj / nx
-        dx[j] = dxj
-        for i in range(nx):
-            xi_c = hj - (i + 0.5) * dxj
-            x[j, i] = xi_c
-            y[j, i] = yj
-            r = 1.0 - (xi_c / hj) ** 2 if hj > 0.0 else 0.0
-            if r < 0.0:
-                r = 0.0
-            shape = amplitude[j] * (r if bound == BOUND_PARABOLIC else np.sqrt(r))
-            p[j, i] = shape
-            total += shape * dxj * dy
+        dx[j] = 2.0 * half[j] / nx
+        total += amplitude[j] * dx[j]
+    total *= q_sum * dy
     scale = N / total if total > 0.0 else 0.0
     # Rigid slip over flexibility, split into its constant and x/y parts.
     gx0 = xi / L1
     gxy = phi / L3
     gy0 = eta / L2
+    # Per-strip constants: peak pressure, x part of the rigid slip, inverse cell length.
+    peak = np.empty(ny)
+    slip_x0 = np.empty(ny)
+    inv_dx = np.empty(ny)
+    for j in range(ny):
+        peak[j] = amplitude[j] * scale
+        slip_x0[j] = gx0 - gxy * strip_y[j]
+        inv_dx[j] = 1.0 / dx[j] if dx[j] > 0.0 else 0.0
     # March all strips together, cell by cell from the leading edge: the strips
     # are independent, so interleaving them keeps the slip branch (a square
     # root and a division) off one long chain of dependent operations.
     tx = np.zeros(ny)
     ty = np.zeros(ny)
-    inv_dx = np.empty(ny)
-    for j in range(ny):
-        inv_dx[j] = 1.0 / dx[j] if dx[j] > 0.0 else 0.0
     fx = 0.0
     fy = 0.0
     mz = 0.0
     for i in range(nx):
+        # Step from the previous centre (or the leading edge) to this centre,
+        # in cell lengths, and the step's midpoint in cell lengths from the edge.
+        step_cells = 0.5 if i == 0 else 1.0
+        mid_cells = 0.25 if i == 0 else float(i)
+        centre_cells = i + 0.5
+        inv_step_cells = 1.0 / step_cells
+        qi = q[i]
         for j in range(ny):
             yj = strip_y[j]
             dxj = dx[j]
             hj = half[j]
-            pj = p[j, i] * scale
+            xc = hj - centre_cells * dxj
+            x[j, i] = xc
+            y[j, i] = yj
+            pj = peak[j] * qi
             p[j, i] = pj
-            # Step from the previous centre (or the leading edge) to this centre.
-            if i == 0:
-                step = 0.5 * dxj
-                x_mid = hj - 0.25 * dxj
-            else:
-                step = dxj
-                x_mid = hj - i * dxj
-            inv_step = inv_dx[j] * (2.0 if i == 0 else 1.0)
-            sx_stick = tx[j] - step * (gx0 - gxy * yj)
-            sy_stick = ty[j] - step * (gy0 + gxy * x_mid)
+            step = step_cells * dxj
+            sx_stick = tx[j] - step * slip_x0[j]
+            sy_stick = ty[j] - step * (gy0 + gxy * (hj - mid_cells * dxj))
             limit = mu * pj
             mag2 = sx_stick * sx_stick + sy_stick * sy_stick
             if mag2 > limit * limit:
-                ratio = limit / np.sqrt(mag2) if mag2 > 0.0 else 0.0
+                ratio = limit / np.sqrt(mag2)
                 tnx = sx_stick * ratio
                 tny = sy_stick * ratio
+                inv_step = inv_dx[j] * inv_step_cells
                 sx[j, i] = L1 * (tnx - sx_stick) * inv_step
                 sy[j, i] = L2 * (tny - sy_stick) * inv_step
             else:
@@ -276,7 +284,7 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
             area = dxj * dy
             fx += tnx * area
             fy += tny * area
-            mz += (x[j, i] * tny - yj * tnx) * area
+            mz += (xc * tny - yj * tnx) * area
     return fx, fy, mz
 
 
