@@ -151,8 +151,8 @@ def _flexibilities(a, b, G, nu, coeff):
 
 
 @njit(cache=True)
-def wheel_contact_forces(P, row_side, sign, shift_m, yaw, spin_w, wheel_load, htab, hstep, scratch, dx,
-                coeff, out):
+def wheel_contact_forces(P, row_side, sign, shift_m, yaw, spin_w, wheel_load, htab, hstep,
+                         scratch, dx, coeff, out):
     """Contact forces of one wheel: load sharing, Hertz and FASTSIM per point.
 
     Parameters
@@ -330,8 +330,8 @@ def _residual(X, P, table, shift0_mm, step_mm, lo_mm, hi_mm, htab, hstep, scratc
         for s in range(2):
             sign = 1.0 if s == 0 else -1.0
             wheel_load = 0.5 * Q + sign * transfer
-            f, m, t = wheel_contact_forces(P, row[s], sign, y_eval * 1e-3, psi, w, wheel_load, htab,
-                                  hstep, scratch, dx, coeff, points[i, s])
+            f, m, t = wheel_contact_forces(P, row[s], sign, y_eval * 1e-3, psi, w, wheel_load,
+                                           htab, hstep, scratch, dx, coeff, points[i, s])
             fy += f
             mz += m
             torque += t

@@ -7,10 +7,13 @@ contact patch with FASTSIM on the fine grid, applies the damage models of
 (outer) and the low (inner) rail.  :func:`simulate_batch` does the same for
 each row of a DataFrame.
 
-Each loaded patch is recomputed on FASTSIM's 40 x 40 grid with the Hertzian
-(elliptic) pressure, so that the wear map's pressure criterion and the
-shakedown and stress indices see Hertz's pressure rather than FASTSIM's
-parabolic approximation, whose peak is a third higher.
+Each loaded patch is recomputed at the converged state on a 40 x 40 grid with
+the semi-elliptic (Hertzian) pressure, so that the wear map's pressure
+criterion and the shakedown and stress indices see Hertz's pressure rather
+than FASTSIM's parabolic approximation, whose peak is a third higher.  The
+scenario's ``normal`` and ``tangential`` words choose that patch and its
+solver (:func:`highfi.contact.contact_patch`): Hertz's ellipse or the
+non-Hertzian patch, FASTSIM or the exact half-space theory.
 
 Reductions
 ----------
