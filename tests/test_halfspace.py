@@ -71,3 +71,30 @@ def test_exact_solver_in_the_contact_chain():
         assert np.hypot(exact.Fx, exact.Fy) <= 0.4 * 55e3 * (1 + 1e-9)
         assert exact.Fy == pytest.approx(simple.Fy, rel=0.1)
         assert shape["p0_MPa"] > 0
+
+
+# FASTSIM (40 x 40) against the exact theory (20 x 20) on a 6 x 4 mm Hertz patch,
+# N = 100 kN, mu = 0.3, partial slip: the differences the README states, in percent
+# (Fx, Fy, Mz; None where the exact component is zero), elliptic then parabolic bound.
+FASTSIM_AGAINST_EXACT = {
+    "longitudinal": ((1e-3, 0.0, 0.0), (3.8, None, None), (-3.5, None, None)),
+    "lateral": ((0.0, 1e-3, 0.0), (None, 3.6, -7.2), (None, -3.3, -24.2)),
+    "spin": ((0.0, 0.0, 1.0), (None, 5.7, -17.5), (None, 3.6, -26.1)),
+    "lateral and spin": ((0.0, 1e-3, 1.0), (None, -1.0, -16.2), (None, 1.1, -25.2)),
+    "combined": ((1e-3, 1e-3, 1.0), (-7.4, -1.6, -15.9), (-8.5, 1.1, -24.7)),
+}
+
+
+@pytest.mark.parametrize("name", list(FASTSIM_AGAINST_EXACT))
+def test_fastsim_errors_against_the_exact_theory(name):
+    """FASTSIM's forces are within a few % of the exact theory; its spin moment is
+    16-26 % low wherever spin or lateral creepage act (Kalker's known weakness)."""
+    creepages, elliptic, parabolic = FASTSIM_AGAINST_EXACT[name]
+    exact = exact_rolling(6e-3, 4e-3, 1e5, 0.3, *creepages)
+    for bound, expected in (("elliptic", elliptic), ("parabolic", parabolic)):
+        simple = fastsim(6e-3, 4e-3, 1e5, 0.3, *creepages, bound=bound)
+        for component, percent in zip(("Fx", "Fy", "Mz"), expected):
+            if percent is None:
+                continue
+            error = 100 * (getattr(simple, component) / getattr(exact, component) - 1)
+            assert error == pytest.approx(percent, abs=1.0)
