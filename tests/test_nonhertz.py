@@ -59,6 +59,29 @@ def test_constant_curvature_gives_hertz_ellipse(A, B, N):
     assert patch.centre == pytest.approx(0.0, abs=1e-3 * float(hertz.b))
 
 
+@given(A=st.floats(0.5, 2.0), B=st.floats(0.4, 150.0), N=st.floats(2e3, 1.5e5))
+@settings(max_examples=25, deadline=None)
+def test_hertz_is_recovered_for_any_constant_curvatures(A, B, N):
+    """A property over the wheel-rail range of curvatures and loads: within 0.5 %."""
+    patch = nonhertzian_patch(B * S_M ** 2, STEP_M, A, N, E=E_STEEL)
+    hertz = hertz_ellipse(A, B, N, E=E_STEEL)
+    assert patch.converged
+    assert patch.p0 == pytest.approx(float(hertz.p0), rel=5e-3)
+    assert patch.width / 2 == pytest.approx(float(hertz.b), rel=5e-3)
+    assert patch.half_length.max() == pytest.approx(float(hertz.a), rel=5e-3)
+
+
+def test_mirrored_separation_gives_the_mirrored_patch():
+    h = 3.0 * S_M ** 2 + 40.0 * np.clip(S_M, 0, None) ** 2  # stiffer towards +s
+    patch = nonhertzian_patch(h, STEP_M, 1.0, 30e3, E=E_STEEL)
+    mirror = nonhertzian_patch(h[::-1], STEP_M, 1.0, 30e3, E=E_STEEL)
+    assert mirror.p0 == pytest.approx(patch.p0, rel=1e-9)
+    np.testing.assert_allclose(mirror.half_length[::-1], patch.half_length, rtol=1e-9, atol=1e-12)
+    assert mirror.centre == pytest.approx(-patch.centre, abs=1e-9)
+    # The patch leans towards the side where the bodies separate more slowly.
+    assert patch.centre < 0
+
+
 def test_second_minimum_is_another_patch():
     """A second low point of the separation (a second contact) is not merged in."""
     h = 5.0 * S_M ** 2
