@@ -411,7 +411,7 @@ def fastsim_on_strips(patch, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=40,
     half = np.ascontiguousarray(patch.half_length, dtype=float)
     code = BOUND_CODES[bound]
     relative = half / half.max()
-    amplitude = relative ** 2 if code == BOUND_PARABOLIC else relative
+    amplitude = relative * relative if code == BOUND_PARABOLIC else relative
     ny = half.size
     dx = np.empty(ny)
     fields = np.empty((7, ny, int(nx)))

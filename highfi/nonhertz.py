@@ -322,9 +322,10 @@ def nonhertzian_kernel(h, step, A, N, e_star, htab, hstep, strip_y, half):
 
     Returns
     -------
-    (p_max, pen, dy, converged) : tuple
-        Peak pressure [Pa], approach [m], strip width [m] and whether the
-        force iteration met its tolerance.
+    (p_max, pen, dy, converged, area, centre) : tuple
+        Peak pressure [Pa], approach [m], strip width [m], whether the force
+        iteration met its tolerance, the patch area [m^2] and its pressure
+        centre relative to the contact point [m].
     """
     n = h.size
     k_min = _peak(h, step)[0]
@@ -345,7 +346,25 @@ def nonhertzian_kernel(h, step, A, N, e_star, htab, hstep, strip_y, half):
             converged = True
             break
         pen *= (N / load) ** (2.0 / 3.0)
-    return p_max, pen, dy, converged
+    # Area and pressure centre (each strip's load goes with its half length squared).
+    length = 0.0
+    load_sum = 0.0
+    moment = 0.0
+    for j in range(half.size):
+        c = half[j]
+        length += c
+        load_sum += c * c
+        moment += c * c * strip_y[j]
+    centre = moment / load_sum if load_sum > 0.0 else 0.0
+    return p_max, pen, dy, converged, 2.0 * length * dy, centre
+
+
+@njit(cache=True)
+def _all_finite(values):
+    for value in values:
+        if not math.isfinite(value):
+            return False
+    return True
 
 
 @dataclass(frozen=True)
@@ -370,6 +389,10 @@ class NonHertzianPatch:
         Normal force [N].
     converged : bool
         Whether the approach was found for ``N`` to the tolerance.
+    area : float
+        Patch area [m^2].
+    centre : float
+        Pressure centre along the contact plane, relative to the contact point [m].
     """
 
     strip_y: np.ndarray
@@ -379,6 +402,8 @@ class NonHertzianPatch:
     approach: float
     N: float
     converged: bool
+    area: float
+    centre: float
 
     @property
     def width(self) -> float:
@@ -386,21 +411,10 @@ class NonHertzianPatch:
         return self.strip_width * self.strip_y.size
 
     @property
-    def area(self) -> float:
-        """Patch area [m^2]."""
-        return float(2.0 * np.sum(self.half_length) * self.strip_width)
-
-    @property
-    def centre(self) -> float:
-        """Pressure centre along the contact plane, relative to the contact point [m]."""
-        load = self.half_length ** 2
-        return float(np.sum(load * self.strip_y) / np.sum(load))
-
-    @property
     def equivalent_semi_axes(self) -> tuple[float, float]:
         """``(a, b)`` of the ellipse of the same width and area [m]."""
         b = 0.5 * self.width
-        return self.area / (np.pi * b), b
+        return self.area / (math.pi * b), b
 
 
 def nonhertzian_patch(separation_m, step_m, A, N, E: float = 210e9, nu: float = 0.28,
@@ -445,7 +459,7 @@ def nonhertzian_patch(separation_m, step_m, A, N, E: float = 210e9, nu: float = 
     if h.ndim != 1 or h.size < 5 or h.size % 2 == 0:
         raise ValueError("nonhertzian_patch: separation_m must be 1-D with an odd number "
                          f"(>= 5) of samples, got shape {h.shape}")
-    if not np.all(np.isfinite(h)):
+    if not _all_finite(h):
         raise ValueError("nonhertzian_patch: separation_m must be finite")
     for name, value in (("step_m", step_m), ("A", A), ("N", N), ("E", E)):
         if not (math.isfinite(value) and value > 0):
@@ -454,9 +468,9 @@ def nonhertzian_patch(separation_m, step_m, A, N, E: float = 210e9, nu: float = 
         raise ValueError(f"nonhertzian_patch: ny must be an integer >= 2, got {ny!r}")
     strip_y = np.empty(int(ny))
     half = np.empty(int(ny))
-    p0, pen, dy, converged = nonhertzian_kernel(h, float(step_m), float(A), float(N),
-                                                combined_modulus(E, nu), HERTZ_TABLE,
-                                                HERTZ_TABLE_STEP, strip_y, half)
+    p0, pen, dy, converged, area, centre = nonhertzian_kernel(
+        h, float(step_m), float(A), float(N), combined_modulus(E, nu), HERTZ_TABLE,
+        HERTZ_TABLE_STEP, strip_y, half)
     return NonHertzianPatch(strip_y=strip_y, half_length=half, strip_width=float(dy),
                             p0=float(p0), approach=float(pen), N=float(N),
-                            converged=bool(converged))
+                            converged=bool(converged), area=float(area), centre=float(centre))
