@@ -3,9 +3,10 @@
 Prints the first call's time (JIT compile, or loading Numba's on-disk cache),
 the compile time in a fresh process with an empty cache, and per creepage case
 the median time per call of ``highfi.fastsim.fastsim`` (the public function,
-validation and result object included) and of the NumPy reference, measured in
-the same run, with their ratio.  Targets: under 100 us per call, at least 30
-times faster than NumPy.
+validation and result object included), of the compiled kernel alone (fields
+into preallocated arrays, as the curving solver calls it) and of the NumPy
+reference, measured in the same run, with the ratio public/NumPy.  Targets:
+at least 30 times faster than NumPy; 15 us per 40 x 40 call.
 
 Then the non-Hertzian patch (:mod:`highfi.nonhertz`) at the S1002/UIC60
 gauge corner: its shape beside Hertz's and the time of the patch, of FASTSIM
@@ -27,6 +28,8 @@ import subprocess
 import sys
 import tempfile
 import time
+
+import numpy as np
 
 CASES = {
     "mostly stick (xi 1e-4)": (1e-4, 0.0, 0.0),
@@ -84,17 +87,29 @@ def main() -> None:
     print(f"first call with an empty Numba cache (cold compile, fresh process): "
           f"{cold_compile_seconds():.2f} s")
     print()
-    header = f"{'case':48s} {'numba us':>9s} {'numpy us':>9s} {'speedup':>8s}"
+    from highfi.fastsim import BOUND_CODES, G_STEEL, NU_STEEL, _solve
+
+    # The compiled call alone, into preallocated fields: what the curving
+    # solver and the other kernels pay per patch.
+    dx = np.empty(40)
+    fields = np.empty((7, 40, 40))
+    code = BOUND_CODES["parabolic"]
+    header = (f"{'case':48s} {'numba us':>9s} {'kernel us':>9s} {'numpy us':>9s} "
+              f"{'speedup':>8s}")
     print(header)
     print("-" * len(header))
     ratios = []
     for name, (xi, eta, phi) in CASES.items():
         numba_s = median_time(lambda: fastsim(**PATCH, xi=xi, eta=eta, phi=phi),
                               args.repeats, 2000)
+        kernel_s = median_time(lambda: _solve(PATCH["a"], PATCH["b"], PATCH["N"], PATCH["mu"], xi,
+                                              eta, phi, G_STEEL, NU_STEEL, code, dx, fields),
+                               args.repeats, 2000)
         numpy_s = median_time(lambda: fastsim_numpy(**PATCH, xi=xi, eta=eta, phi=phi),
                               args.repeats, 50)
         ratios.append(numpy_s / numba_s)
-        print(f"{name:48s} {numba_s * 1e6:9.1f} {numpy_s * 1e6:9.1f} {numpy_s / numba_s:7.1f}x")
+        print(f"{name:48s} {numba_s * 1e6:9.1f} {kernel_s * 1e6:9.1f} {numpy_s * 1e6:9.1f} "
+              f"{numpy_s / numba_s:7.1f}x")
     print()
     print(f"median speedup {statistics.median(ratios):.1f}x (target >= 30x); "
           f"smallest {min(ratios):.1f}x")

@@ -192,7 +192,7 @@ def wheelset_contacts(geometry: ContactGeometry, shift_mm: float, wheel_load_N,
                          + TAPE_CIRCLE_FROM_FLANGE_BACK_MM),
                         ("e_star_Pa", _E_STAR), ("G_Pa", G_STEEL), ("nu", NU_STEEL)):
         P[P_INDEX[name]] = value
-    scratch = np.empty((7, int(ny), int(nx)))
+    scratch = np.empty((7, int(nx), int(ny)))
     dx = np.empty(int(ny))
     coeff = np.empty(3)
     out = np.zeros((2, 2, len(POINT_FIELDS)))

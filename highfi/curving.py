@@ -171,7 +171,7 @@ def wheel_contact_forces(P, row_side, sign, shift_m, yaw, spin_w, wheel_load, ht
     htab, hstep : ndarray, float
         :data:`highfi.hertz.HERTZ_TABLE` and its step.
     scratch, dx, coeff : ndarray
-        FASTSIM work arrays, shapes (7, ny, nx), (ny,) and (3,).
+        FASTSIM work arrays, shapes (7, nx, ny), (ny,) and (3,).
     out : ndarray, shape (2, len(POINT_FIELDS))
         Receives the points.
 
@@ -443,7 +443,7 @@ def _solve(X0, P, table, shift0_mm, step_mm, lo_mm, hi_mm, htab, hstep, nx, ny, 
     3. from the curve with the primary stiffness capped at
        :data:`_EASY_STIFFNESS` to the actual stiffness, itself reached by path 2.
     """
-    scratch = np.empty((7, ny, nx))
+    scratch = np.empty((7, nx, ny))
     dx = np.empty(ny)
     coeff = np.empty(3)
     target = P.copy()

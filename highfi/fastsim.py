@@ -168,8 +168,11 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound,
         Flexibilities [m/Pa].
     bound : int
         ``BOUND_PARABOLIC`` or ``BOUND_ELLIPTIC`` pressure distribution.
-    x, y, p, px, py, sx, sy : ndarray, shape (ny, nx)
-        Output: cell centres [m], pressure [Pa], traction [Pa], local slip [-].
+    x, y, p, px, py, sx, sy : ndarray, shape (nx, ny)
+        Output: cell centres [m], pressure [Pa], traction [Pa], local slip [-],
+        one row per cell column from the leading edge, contiguous over the
+        strips (the march's inner loop); their transposes are the
+        ``(ny, nx)`` fields of :class:`FastsimResult`.
     dx : ndarray, shape (ny,)
         Output: cell length per strip [m].
 
@@ -178,7 +181,7 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound,
     (Fx, Fy, Mz) : tuple of float
         Totals [N, N, N m].
     """
-    ny = p.shape[0]
+    ny = p.shape[1]
     dy = 2.0 * b / ny
     strip_y = np.empty(ny)
     half = np.empty(ny)
@@ -205,7 +208,7 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
     that the cells carry exactly ``N``.  Strips of zero length carry nothing.
     Other parameters and the outputs are those of :func:`fastsim_kernel`.
     """
-    ny, nx = p.shape
+    nx, ny = p.shape
     # Along every strip the cell centres sit at the same fractions of its half
     # length, x_i / half_j = 1 - (2 i + 1) / nx, so the pressure shape is
     # amplitude_j q_i with one q per cell column, and the load of the grid is
@@ -235,9 +238,11 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
         peak[j] = amplitude[j] * scale
         slip_x0[j] = gx0 - gxy * strip_y[j]
         inv_dx[j] = 1.0 / dx[j] if dx[j] > 0.0 else 0.0
-    # March all strips together, cell by cell from the leading edge: the strips
-    # are independent, so interleaving them keeps the slip branch (a square
-    # root and a division) off one long chain of dependent operations.
+    # March all strips together, cell column by cell column from the leading
+    # edge.  The strips are independent, and the inner loop over them has no
+    # branch: a cell on the bound is scaled back onto it (ratio < 1), a cell
+    # in stick keeps its traction (ratio = 1 exactly, zero slip), so that the
+    # loop runs on the processor's vector units.
     tx = np.zeros(ny)
     ty = np.zeros(ny)
     fx = 0.0
@@ -251,36 +256,36 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
         centre_cells = i + 0.5
         inv_step_cells = 1.0 / step_cells
         qi = q[i]
+        x_i = x[i]
+        y_i = y[i]
+        p_i = p[i]
+        px_i = px[i]
+        py_i = py[i]
+        sx_i = sx[i]
+        sy_i = sy[i]
         for j in range(ny):
             yj = strip_y[j]
             dxj = dx[j]
             hj = half[j]
             xc = hj - centre_cells * dxj
-            x[j, i] = xc
-            y[j, i] = yj
+            x_i[j] = xc
+            y_i[j] = yj
             pj = peak[j] * qi
-            p[j, i] = pj
+            p_i[j] = pj
             step = step_cells * dxj
             sx_stick = tx[j] - step * slip_x0[j]
             sy_stick = ty[j] - step * (gy0 + gxy * (hj - mid_cells * dxj))
-            limit = mu * pj
             mag2 = sx_stick * sx_stick + sy_stick * sy_stick
-            if mag2 > limit * limit:
-                ratio = limit / np.sqrt(mag2)
-                tnx = sx_stick * ratio
-                tny = sy_stick * ratio
-                inv_step = inv_dx[j] * inv_step_cells
-                sx[j, i] = L1 * (tnx - sx_stick) * inv_step
-                sy[j, i] = L2 * (tny - sy_stick) * inv_step
-            else:
-                tnx = sx_stick
-                tny = sy_stick
-                sx[j, i] = 0.0
-                sy[j, i] = 0.0
+            ratio = min(1.0, mu * pj / np.sqrt(max(mag2, 1e-300)))
+            tnx = sx_stick * ratio
+            tny = sy_stick * ratio
+            inv_step = inv_dx[j] * inv_step_cells
+            sx_i[j] = L1 * (tnx - sx_stick) * inv_step
+            sy_i[j] = L2 * (tny - sy_stick) * inv_step
             tx[j] = tnx
             ty[j] = tny
-            px[j, i] = tnx
-            py[j, i] = tny
+            px_i[j] = tnx
+            py_i[j] = tny
             area = dxj * dy
             fx += tnx * area
             fy += tny * area
@@ -311,8 +316,9 @@ def _solve_strips(strip_y, half, amplitude, dy, a, b, N, mu, xi, eta, phi, G, nu
 def _solve(a, b, N, mu, xi, eta, phi, G, nu, bound, dx, fields):
     """Kalker coefficients, flexibilities and the kernel in one compiled call.
 
-    ``fields`` (shape ``(7, ny, nx)``) receives x, y, p, px, py, slip_x, slip_y:
-    one block allocated by the caller instead of seven arrays boxed one by one.
+    ``fields`` (shape ``(7, nx, ny)``) receives x, y, p, px, py, slip_x, slip_y
+    in the kernel's layout: one block allocated by the caller instead of seven
+    arrays boxed one by one.
     """
     L1, L2, L3 = _flexibilities(a, b, G, nu)
     return fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound, fields[0],
@@ -322,6 +328,12 @@ def _solve(a, b, N, mu, xi, eta, phi, G, nu, bound, dx, fields):
 
 def check_inputs(a, b, N, mu, xi, eta, phi, G, nu, nx, ny, bound):
     """Raise a one-line ValueError naming the first impossible input."""
+    isfinite = math.isfinite
+    if (0 < a and 0 < b and 0 <= N and 0 < mu <= 1 and 0 < G and 0 <= nu <= 0.5
+            and isfinite(a) and isfinite(b) and isfinite(N) and isfinite(G) and isfinite(xi)
+            and isfinite(eta) and isfinite(phi) and type(nx) is int and type(ny) is int
+            and nx >= 2 and ny >= 2 and bound in BOUND_CODES):
+        return
     checks = (
         ("a", a, a > 0, "> 0 m"), ("b", b, b > 0, "> 0 m"), ("N", N, N >= 0, ">= 0 N"),
         ("mu", mu, 0 < mu <= 1, "in (0, 1]"), ("G", G, G > 0, "> 0 Pa"),
@@ -375,10 +387,10 @@ def fastsim(a, b, N, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=40, ny=40,
     xi, eta, phi = float(xi), float(eta), float(phi)
     nx, ny = int(nx), int(ny)
     dx = np.empty(ny)
-    fields = np.empty((7, ny, nx))
+    fields = np.empty((7, nx, ny))
     Fx, Fy, Mz = _solve(a, b, N, mu, xi, eta, phi, float(G), float(nu), BOUND_CODES[bound], dx,
                         fields)
-    x, y, p, px, py, sx, sy = fields
+    x, y, p, px, py, sx, sy = fields.transpose(0, 2, 1)
     return FastsimResult(Fx=Fx, Fy=Fy, Mz=Mz, x=x, y=y, dx=dx, dy=2.0 * b / ny,
                          pressure=p, px=px, py=py, slip_x=sx, slip_y=sy, a=a, b=b, N=N, mu=mu,
                          xi=xi, eta=eta, phi=phi)
@@ -414,12 +426,12 @@ def fastsim_on_strips(patch, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=40,
     amplitude = relative * relative if code == BOUND_PARABOLIC else relative
     ny = half.size
     dx = np.empty(ny)
-    fields = np.empty((7, ny, int(nx)))
+    fields = np.empty((7, int(nx), ny))
     Fx, Fy, Mz = _solve_strips(np.ascontiguousarray(patch.strip_y, dtype=float), half,
                                amplitude, float(patch.strip_width), float(a), float(b),
                                float(patch.N), float(mu), float(xi), float(eta), float(phi),
                                float(G), float(nu), code, dx, fields)
-    x, y, p, px, py, sx, sy = fields
+    x, y, p, px, py, sx, sy = fields.transpose(0, 2, 1)
     return FastsimResult(Fx=Fx, Fy=Fy, Mz=Mz, x=x, y=y, dx=dx, dy=float(patch.strip_width),
                          pressure=p, px=px, py=py, slip_x=sx, slip_y=sy, a=a, b=b,
                          N=float(patch.N), mu=float(mu), xi=float(xi), eta=float(eta),

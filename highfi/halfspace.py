@@ -236,7 +236,7 @@ def exact_rolling_on_strips(patch_y, half, amplitude, dy, a_eq, b_eq, N, mu, xi,
     """
     ny = half.size
     code = BOUND_CODES[bound]
-    fields = np.empty((7, ny, nx))
+    fields = np.empty((7, nx, ny))
     dx = np.empty(ny)
     C11, C22, C23 = kalker_coefficients(a_eq / b_eq, nu)
     L1, L2, L3 = flexibilities(a_eq, b_eq, G, C11, C22, C23)
@@ -247,7 +247,7 @@ def exact_rolling_on_strips(patch_y, half, amplitude, dy, a_eq, b_eq, N, mu, xi,
                           float(mu), float(xi), float(eta), float(phi), L1, L2, L3, code,
                           fields[0], fields[1], dx, fields[2], fields[3], fields[4], fields[5],
                           fields[6])
-    x, y, pressure, px, py = fields[0], fields[1], fields[2], fields[3], fields[4]
+    x, y, pressure, px, py = fields[:5].transpose(0, 2, 1)
     inside = (np.broadcast_to(dx[:, None], x.shape) > 0) & (pressure >= 0)
     cell_dx = np.broadcast_to(dx[:, None], x.shape)[inside]
     xc, yc = x[inside], y[inside]
