@@ -52,7 +52,7 @@ from highfi.contact import wheelset_contacts
 from highfi.geometry import contact_geometry
 from highfi.profiles import load_profile
 
-__all__ = ["manchester_benchmark", "manchester_reference"]
+__all__ = ["benchmark_geometry", "manchester_benchmark", "manchester_reference"]
 
 #: Speed [m/s], vertical force per wheel [N] and friction of case A-2.2.
 SPEED_M_PER_S = 2.0
@@ -70,7 +70,8 @@ def manchester_reference() -> tuple[pd.DataFrame, pd.DataFrame]:
     return flanging, other
 
 
-def _benchmark_geometry():
+def benchmark_geometry():
+    """The contact-geometry table of the benchmark's profiles and track."""
     wheel = load_profile(_DATA / "profiles" / "MBench_S1002_v3.prw")
     with warnings.catch_warnings():
         # The rail file is canted 1:40 in its own coordinates, which is what is wanted.
@@ -100,7 +101,7 @@ def manchester_benchmark(normal: str = "hertz") -> pd.DataFrame:
         ``delta_r_mm`` (flanging minus other).
     """
     flanging, other = manchester_reference()
-    geometry = _benchmark_geometry()
+    geometry = benchmark_geometry()
     r0 = geometry.track["wheel_radius_m"]
     records = []
     for ref, ref_other in zip(flanging.itertuples(), other.itertuples()):

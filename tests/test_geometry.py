@@ -79,7 +79,7 @@ def test_rolling_radius_difference_and_conicity(s1002_uic60):
     shifts = s1002_uic60.shifts_mm
     np.testing.assert_allclose(delta_r, -delta_r[::-1], atol=1e-9)
     assert np.all(delta_r[shifts > 0.5] > 0)
-    assert 0.05 < s1002_uic60.equivalent_conicity(3.0) < 0.35
+    # The value itself is checked against the Manchester benchmark (test_manchester.py).
     with pytest.raises(ValueError, match="amplitude"):
         s1002_uic60.equivalent_conicity(50.0)
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from highfi.manchester import manchester_benchmark
+from highfi.manchester import benchmark_geometry, manchester_benchmark, manchester_reference
 from planner.cli import main
 
 
@@ -35,6 +35,23 @@ def test_rolling_radius_difference(table):
     # The flange comes into contact between 6.0 and 6.5 mm in both.
     jump = table.set_index("shift_mm").delta_r_mm
     assert jump[6.0] < 6 and jump[6.5] > 15
+
+
+@pytest.mark.parametrize("amplitude_mm", [3.0, 4.0])
+def test_equivalent_conicity(amplitude_mm):
+    """EN 15302's harmonic linearisation of CONTACT's rolling-radius difference (odd in
+    the shift, interpolated between its 0.5 mm steps) against ours: within 5 %
+    (measured 2.2 % at 3 mm: 0.186 against 0.182)."""
+    flanging, other = manchester_reference()
+    shift = flanging.shift_mm.to_numpy()
+    delta_r = (flanging.wheel_z_mm - other.wheel_z_mm).to_numpy()
+    shifts = np.concatenate([-shift[:0:-1], shift])
+    radii = np.concatenate([-delta_r[:0:-1], delta_r])
+    t = np.linspace(0.0, 2.0 * np.pi, 721)
+    theirs = np.trapezoid(np.interp(amplitude_mm * np.sin(t), shifts, radii) * np.sin(t), t) / (
+        2.0 * np.pi * amplitude_mm)
+    ours = benchmark_geometry().equivalent_conicity(amplitude_mm)
+    assert ours == pytest.approx(theirs, rel=0.05)
 
 
 def test_contact_positions_beyond_the_tread_kink(table):
