@@ -287,11 +287,12 @@ def exact_rolling(a, b, N, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=20, ny=2
     Examples
     --------
     At small creepage the force is Kalker's linear theory, Fx = -G a b C11 xi
-    (C11 = 3.87 for a circle and nu = 0.28, Kalker 1990, Table E.3):
+    (C11 = 4.23 for a circle and nu = 0.28, interpolated in Kalker 1990,
+    Table E.3; 4.26 on the 20 x 20 grid):
 
     >>> r = exact_rolling(5e-3, 5e-3, 50e3, 0.3, 1e-5, 0.0, 0.0)
-    >>> round(-r.Fx / (82e9 * 25e-6 * 1e-5), 1)
-    3.8
+    >>> round(-r.Fx / (82e9 * 25e-6 * 1e-5), 2)
+    4.26
     """
     check_inputs(a, b, N, mu, xi, eta, phi, G, nu, nx, ny, bound)
     ny = int(ny)
