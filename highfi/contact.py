@@ -98,27 +98,16 @@ def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi:
         # The tabulated Hertz solution of the curving solver, so that both give one answer.
         a, b, p0, _ = hertz_kernel(float(A), float(B), normal_force_N, _E_STAR, HERTZ_TABLE,
                                    HERTZ_TABLE_STEP)
-        if tangential == "exact":
-            result = exact_rolling(a, b, normal_force_N, friction, xi, eta, phi, nx=nx, ny=ny,
-                                   bound=bound)
-        else:
-            result = fastsim(a, b, normal_force_N, friction, xi, eta, phi, nx=nx, ny=ny,
-                             bound=bound)
+        solver = exact_rolling if tangential == "exact" else fastsim
+        result = solver(a, b, normal_force_N, friction, xi, eta, phi, nx=nx, ny=ny, bound=bound)
         return result, {"a_mm": a * 1e3, "b_mm": b * 1e3, "p0_MPa": p0 / 1e6,
                         "patch_width_mm": 2e3 * b, "patch_centre_mm": 0.0,
                         "normal_converged": True}
     separation_m = np.asarray(point[SEPARATION_COLUMN:], dtype=float) * 1e-3
     patch = nonhertzian_patch(separation_m, SEPARATION_STEP_MM * 1e-3, float(A), normal_force_N,
                               ny=ny)
-    if tangential == "exact":
-        relative = patch.half_length / patch.half_length.max()
-        a_eq, b_eq = patch.equivalent_semi_axes
-        result = exact_rolling_on_strips(patch.strip_y, patch.half_length,
-                                         relative if bound == "elliptic" else relative ** 2,
-                                         patch.strip_width, a_eq, b_eq, normal_force_N, friction,
-                                         xi, eta, phi, nx=nx, bound=bound)
-    else:
-        result = fastsim_on_strips(patch, friction, xi, eta, phi, nx=nx, bound=bound)
+    solver = exact_rolling_on_strips if tangential == "exact" else fastsim_on_strips
+    result = solver(patch, friction, xi, eta, phi, nx=nx, bound=bound)
     return result, {"a_mm": result.a * 1e3, "b_mm": result.b * 1e3, "p0_MPa": patch.p0 / 1e6,
                     "patch_width_mm": patch.width * 1e3, "patch_centre_mm": patch.centre * 1e3,
                     "normal_converged": patch.converged}

@@ -60,9 +60,7 @@ import math
 import numpy as np
 from numba import njit
 
-from highfi.fastsim import (BOUND_CODES, BOUND_ELLIPTIC, G_STEEL, NU_STEEL, FastsimResult,
-                            check_inputs, fastsim_strips_kernel, flexibilities,
-                            kalker_coefficients)
+from highfi.fastsim import G_STEEL, NU_STEEL, FastsimResult, fastsim, fastsim_on_strips
 
 __all__ = ["exact_rolling", "exact_rolling_on_strips", "influence_coefficients"]
 
@@ -208,81 +206,64 @@ def _solve_cells(B, w, bound, p):
     return s, steps
 
 
-def exact_rolling_on_strips(patch_y, half, amplitude, dy, a_eq, b_eq, N, mu, xi, eta, phi,
-                            G=G_STEEL, nu=NU_STEEL, nx=20, bound="elliptic") -> FastsimResult:
-    """Exact steady rolling on a patch of lateral strips (the grid of FASTSIM).
+def _exact_from(start: FastsimResult, G: float, nu: float) -> FastsimResult:
+    """Exact steady rolling on the grid, pressure and creepages of a FASTSIM solution.
 
-    Parameters
-    ----------
-    patch_y, half, amplitude : ndarray, shape (ny,)
-        Strip centres [m], half lengths [m] and pressure amplitudes (relative),
-        as for :func:`highfi.fastsim.fastsim_strips_kernel`.
-    dy : float
-        Strip width [m].
-    a_eq, b_eq : float
-        Semi-axes of the patch's (equivalent) ellipse [m], for FASTSIM's
-        starting solution.
-    N, mu, xi, eta, phi, G, nu : float
-        As for :func:`highfi.fastsim.fastsim`.
-    nx : int
-        Cells per strip.
-    bound : {"elliptic", "parabolic"}
-        Pressure shape along each strip.
+    FASTSIM's tractions are the starting state of :func:`_solve_cells`.
+    """
+    x, y, dx, dy = start.x, start.y, start.dx, start.dy
+    inside = np.broadcast_to(dx[:, None], x.shape) > 0
+    cell_dx = np.ascontiguousarray(np.broadcast_to(dx[:, None], x.shape)[inside])
+    xc, yc = x[inside], y[inside]
+    A, A_ahead = influence_coefficients(np.ascontiguousarray(xc), np.ascontiguousarray(yc),
+                                        cell_dx, float(dy), float(G), float(nu))
+    w = np.column_stack([start.xi - start.phi * yc, start.eta + start.phi * xc])
+    p = np.column_stack([start.px[inside], start.py[inside]])
+    n = p.shape[0]
+    B = ((A_ahead - A) / cell_dx[:, None, None, None]).reshape(2 * n, 2 * n)
+    bound = start.mu * start.pressure[inside]
+    slip, _ = _solve_cells(B, w, bound, p)
+    px = np.zeros_like(x)
+    py = np.zeros_like(x)
+    sx = np.zeros_like(x)
+    sy = np.zeros_like(x)
+    px[inside], py[inside] = p[:, 0], p[:, 1]
+    slipping = np.hypot(p[:, 0], p[:, 1]) >= bound * (1 - 1e-9)
+    sx[inside] = np.where(slipping, slip[:, 0], 0.0)
+    sy[inside] = np.where(slipping, slip[:, 1], 0.0)
+    area = start.cell_area
+    return FastsimResult(Fx=float(np.sum(px * area)), Fy=float(np.sum(py * area)),
+                         Mz=float(np.sum((x * py - y * px) * area)), x=x, y=y, dx=dx, dy=dy,
+                         pressure=start.pressure, px=px, py=py, slip_x=sx, slip_y=sy,
+                         a=start.a, b=start.b, N=start.N, mu=start.mu, xi=start.xi,
+                         eta=start.eta, phi=start.phi)
+
+
+def exact_rolling_on_strips(patch, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=20,
+                            bound="elliptic") -> FastsimResult:
+    """Exact steady rolling on a patch of lateral strips, such as a non-Hertzian one.
+
+    Parameters are those of :func:`highfi.fastsim.fastsim_on_strips`, whose
+    grid, pressure and solution (the starting state) it uses; see the module
+    notes for the method and its cost.
 
     Returns
     -------
     FastsimResult
         Totals and per-cell fields, as FASTSIM's.
     """
-    ny = half.size
-    code = BOUND_CODES[bound]
-    fields = np.empty((7, nx, ny))
-    dx = np.empty(ny)
-    C11, C22, C23 = kalker_coefficients(a_eq / b_eq, nu)
-    L1, L2, L3 = flexibilities(a_eq, b_eq, G, C11, C22, C23)
-    # FASTSIM on the same grid: the pressure and the starting tractions.
-    fastsim_strips_kernel(np.ascontiguousarray(patch_y, dtype=float),
-                          np.ascontiguousarray(half, dtype=float),
-                          np.ascontiguousarray(amplitude, dtype=float), float(dy), float(N),
-                          float(mu), float(xi), float(eta), float(phi), L1, L2, L3, code,
-                          fields[0], fields[1], dx, fields[2], fields[3], fields[4], fields[5],
-                          fields[6])
-    x, y, pressure, px, py = fields[:5].transpose(0, 2, 1)
-    inside = (np.broadcast_to(dx[:, None], x.shape) > 0) & (pressure >= 0)
-    cell_dx = np.broadcast_to(dx[:, None], x.shape)[inside]
-    xc, yc = x[inside], y[inside]
-    cell_dx = np.ascontiguousarray(cell_dx)
-    A, A_ahead = influence_coefficients(xc, yc, cell_dx, float(dy), float(G), float(nu))
-    w = np.column_stack([xi - phi * yc, eta + phi * xc])
-    p = np.column_stack([px[inside], py[inside]])
-    n = p.shape[0]
-    B = ((A_ahead - A) / cell_dx[:, None, None, None]).reshape(2 * n, 2 * n)
-    slip, _ = _solve_cells(B, w, mu * pressure[inside], p)
-    px = np.zeros_like(x)
-    py = np.zeros_like(x)
-    sx = np.zeros_like(x)
-    sy = np.zeros_like(x)
-    px[inside], py[inside] = p[:, 0], p[:, 1]
-    slipping = np.hypot(p[:, 0], p[:, 1]) >= mu * pressure[inside] * (1 - 1e-9)
-    sx[inside] = np.where(slipping, slip[:, 0], 0.0)
-    sy[inside] = np.where(slipping, slip[:, 1], 0.0)
-    area = np.broadcast_to(dx[:, None] * dy, x.shape)
-    Fx = float(np.sum(px * area))
-    Fy = float(np.sum(py * area))
-    Mz = float(np.sum((x * py - y * px) * area))
-    return FastsimResult(Fx=Fx, Fy=Fy, Mz=Mz, x=x.copy(), y=y.copy(), dx=dx, dy=float(dy),
-                         pressure=pressure.copy(), px=px, py=py, slip_x=sx, slip_y=sy,
-                         a=float(a_eq), b=float(b_eq), N=float(N), mu=float(mu), xi=float(xi),
-                         eta=float(eta), phi=float(phi))
+    return _exact_from(fastsim_on_strips(patch, mu, xi, eta, phi, G=G, nu=nu, nx=nx,
+                                         bound=bound), G, nu)
 
 
 def exact_rolling(a, b, N, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=20, ny=20,
                   bound="elliptic") -> FastsimResult:
     """Exact steady rolling on the Hertz ellipse (semi-axes ``a`` along x, ``b`` along y).
 
-    Parameters are those of :func:`highfi.fastsim.fastsim`; the default
-    pressure is Hertz's semi-ellipsoid.  See the module notes for the method
-    and its cost.
+    Parameters are those of :func:`highfi.fastsim.fastsim`, whose grid,
+    pressure and solution (the starting state) it uses; the default pressure
+    is Hertz's semi-ellipsoid.  See the module notes for the method and its
+    cost.
 
     Examples
     --------
@@ -294,12 +275,5 @@ def exact_rolling(a, b, N, mu, xi, eta, phi, G=G_STEEL, nu=NU_STEEL, nx=20, ny=2
     >>> round(-r.Fx / (82e9 * 25e-6 * 1e-5), 2)
     4.26
     """
-    check_inputs(a, b, N, mu, xi, eta, phi, G, nu, nx, ny, bound)
-    ny = int(ny)
-    dy = 2.0 * b / ny
-    strip_y = -b + (np.arange(ny) + 0.5) * dy
-    half = a * np.sqrt(1.0 - (strip_y / b) ** 2)
-    amplitude = (half / a) ** 2 if BOUND_CODES[bound] != BOUND_ELLIPTIC else half / a
-    return exact_rolling_on_strips(strip_y, half, amplitude, dy, float(a), float(b), float(N),
-                                   float(mu), float(xi), float(eta), float(phi), G, nu,
-                                   int(nx), bound)
+    return _exact_from(fastsim(a, b, N, mu, xi, eta, phi, G=G, nu=nu, nx=nx, ny=ny,
+                               bound=bound), G, nu)

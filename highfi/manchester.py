@@ -41,11 +41,9 @@ True
 
 from __future__ import annotations
 
-import math
 import warnings
 from importlib.resources import files
 
-import numpy as np
 import pandas as pd
 
 from highfi.contact import wheelset_contacts
@@ -133,7 +131,4 @@ def manchester_benchmark(normal: str = "hertz") -> pd.DataFrame:
             "other_wheel_y_mm": ours_other.wheel_contact_y_mm,
             "contact_other_wheel_y_mm": ref_other.wheel_y_mm,
         })
-    table = pd.DataFrame.from_records(records)
-    if not np.all(np.isfinite(table.contact_angle_rad)) or math.isnan(table.delta_r_mm.sum()):
-        raise ValueError("manchester_benchmark: a shift found no carrying contact point")
-    return table
+    return pd.DataFrame.from_records(records)

@@ -250,15 +250,16 @@ def _peak(h, step):
 
 
 @njit(cache=True)
-def _patch_at_approach(h, step, A, pen, e_star, htab, hstep, strip_y, half):
+def _patch_at_approach(h, step, k_peak, s_peak, h0, A, pen, e_star, htab, hstep, strip_y,
+                       half):
     """Contact region and pressure for one approach ``pen``.
 
-    Fills ``strip_y`` and ``half`` (the strips' centres relative to ``s = 0``
-    and half lengths [m]).  Returns ``(normal force [N], peak pressure [Pa],
-    strip width [m])``.
+    ``k_peak``, ``s_peak`` and ``h0`` locate the separation's minimum
+    (:func:`_peak`).  Fills ``strip_y`` and ``half`` (the strips' centres
+    relative to ``s = 0`` and half lengths [m]).  Returns ``(normal force [N],
+    peak pressure [Pa], strip width [m])``.
     """
     ny = strip_y.size
-    k_peak, s_peak, h0 = _peak(h, step)
     # Region of the plain Kik-Piotrowski area with eps = 1/2: its edges give
     # the lateral curvature and centre of the equivalent ellipse.
     lo, hi = _edges(h, step, h0, k_peak, 0.5 * pen, 0.0, 0.0, 0.0, 1.0)
@@ -328,7 +329,7 @@ def nonhertzian_kernel(h, step, A, N, e_star, htab, hstep, strip_y, half):
         centre relative to the contact point [m].
     """
     n = h.size
-    k_min = _peak(h, step)[0]
+    k_min, s_peak, h0 = _peak(h, step)
     # Hertz estimate of the approach from the curvature at the minimum.
     i = min(max(k_min, 1), n - 2)
     B0 = max(0.5 * (h[i + 1] - 2.0 * h[i] + h[i - 1]) / (step * step), 0.1)
@@ -337,8 +338,8 @@ def nonhertzian_kernel(h, step, A, N, e_star, htab, hstep, strip_y, half):
     dy = 0.0
     converged = False
     for _ in range(_PEN_ITERATIONS):
-        load, p_max, dy = _patch_at_approach(h, step, A, pen, e_star, htab, hstep, strip_y,
-                                             half)
+        load, p_max, dy = _patch_at_approach(h, step, k_min, s_peak, h0, A, pen, e_star, htab,
+                                             hstep, strip_y, half)
         if load <= 0.0:
             pen *= 2.0
             continue
