@@ -66,7 +66,7 @@ from highfi.constants import (BACK_TO_BACK_MM, GAUGE_MEASURING_DEPTH_MM, NOMINAL
                               RAIL_INCLINATION_RAD, TAPE_CIRCLE_FROM_FLANGE_BACK_MM,
                               TRACK_GAUGE_MM)
 from highfi.nonhertz import NO_SURFACE_MM, SEPARATION_POINTS, SEPARATION_STEP_MM
-from highfi.profiles import RAIL, WHEEL, Profile
+from highfi.profiles import RAIL, WHEEL, Profile, gauge_point_y_mm
 
 __all__ = ["ContactGeometry", "contact_geometry", "contact_table", "TRACK_DEFAULTS",
            "SIDES", "FIELDS", "SEPARATION_COLUMN"]
@@ -599,31 +599,6 @@ def _pair(value, kind):
         if profile.kind != kind:
             raise ValueError(f"profile {profile.name!r} is a {profile.kind}, expected a {kind}")
     return pair
-
-
-def gauge_point_y_mm(rail: Profile, depth_mm: float) -> float:
-    """Lateral position of the gauge point of a resampled rail [mm].
-
-    The gauge is measured to the most gauge-side point of the head (the
-    smallest ``y``) within ``depth_mm`` below the top of rail: on a new rail
-    the gauge face at ``depth_mm`` itself (the head widens downwards), on a
-    rail whose gauge face is hidden below a lip the outer edge of the lip.
-
-    References
-    ----------
-    .. [1] EN 13848-1, *Railway applications: track, track geometry quality,
-       part 1: characterisation of track geometry*, CEN (the gauge, measured
-       14 mm below the top of rail).
-    """
-    depth = rail.z - rail.z.min()
-    top = int(np.argmin(rail.z))
-    below = np.nonzero(depth[: top + 1] >= depth_mm)[0]
-    if below.size == 0:
-        return float(rail.y[0])  # a lip: the facing surface ends above the gauge depth
-    j_below = below[-1]  # the last point on the gauge side deeper than the gauge depth
-    j_above = j_below + 1
-    t = (depth_mm - depth[j_above]) / (depth[j_below] - depth[j_above])
-    return float(rail.y[j_above] + t * (rail.y[j_below] - rail.y[j_above]))
 
 
 def _check_track(track):

@@ -28,6 +28,7 @@ Examples
 Profile(name='UIC60', kind='rail', points=495, y=[-43.70, 30.60] mm, inclination_rad=0.0249948)
 """
 
+from highfi.profiles.gauge import gauge_point_y_mm
 from highfi.profiles.loading import load_profile
 from highfi.profiles.profile import (
     CROWN_FLATTENING_MM,
@@ -43,8 +44,16 @@ from highfi.profiles.profile import (
 )
 from highfi.profiles.reading import ProfileFileNotFoundError, ProfileFormatError
 from highfi.profiles.registry import measured, profile_from_spec, shipped_profile_names, standard
+from highfi.profiles.flange import (
+    MIN_FLANGE_THICKNESS_MM,
+    flange_dimensions,
+    with_flange_thickness,
+)
+from highfi.profiles.wear_removal import SMOOTHING_KERNELS, remove_wear, smoothed_wear_depth
 
 __all__ = ["WHEEL", "RAIL", "KINDS", "MIN_POINTS", "CROWN_FLATTENING_MM",
            "RUNNING_BAND_HALF_WIDTH_MM", "MAX_CROWN_WEAR_MM", "DEFAULT_STEP_MM",
            "DEFAULT_SMOOTHING_MM", "Profile", "ProfileFormatError", "ProfileFileNotFoundError",
-           "load_profile", "shipped_profile_names", "standard", "measured", "profile_from_spec"]
+           "load_profile", "shipped_profile_names", "standard", "measured", "profile_from_spec",
+           "MIN_FLANGE_THICKNESS_MM", "flange_dimensions", "with_flange_thickness",
+           "SMOOTHING_KERNELS", "smoothed_wear_depth", "remove_wear", "gauge_point_y_mm"]
