@@ -6,6 +6,8 @@ function, the argument and the allowed range, as the project's conventions ask.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -29,6 +31,17 @@ def _bad_mask(arr, lo, hi, lo_open, hi_open):
     return bad
 
 
+def _checked_number(func, name, value, lo, hi, lo_open, hi_open, unit) -> float:
+    """One plain number checked without building an array (the common case)."""
+    number = float(value)
+    if not (math.isfinite(number)
+            and (lo is None or (number > lo if lo_open else number >= lo))
+            and (hi is None or (number < hi if hi_open else number <= hi))):
+        raise ValueError(f"{func}: {name} must be {_allowed(lo, hi, lo_open, hi_open, unit)}, "
+                         f"got {value!r}")
+    return number
+
+
 def real_array(func: str, name: str, value, lo=None, hi=None, *, lo_open=False,
                hi_open=False, unit="") -> np.ndarray:
     """``value`` as a float array, every element finite and within the bounds.
@@ -36,6 +49,8 @@ def real_array(func: str, name: str, value, lo=None, hi=None, *, lo_open=False,
     The message quotes the first offending element, so it stays one line for
     large arrays.
     """
+    if isinstance(value, (float, int, np.floating)) and not isinstance(value, bool):
+        return np.asarray(_checked_number(func, name, value, lo, hi, lo_open, hi_open, unit))
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -54,6 +69,8 @@ def real_scalar(func: str, name: str, value, lo=None, hi=None, *, lo_open=False,
     """``value`` as one finite float within the bounds."""
     if isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{func}: {name} must be a real number, got {value!r}")
+    if isinstance(value, (float, int, np.floating)):
+        return _checked_number(func, name, value, lo, hi, lo_open, hi_open, unit)
     arr = real_array(func, name, value, lo, hi, lo_open=lo_open, hi_open=hi_open, unit=unit)
     if arr.size != 1:
         raise ValueError(f"{func}: {name} must be a single number, got an array of shape "

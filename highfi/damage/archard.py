@@ -105,12 +105,12 @@ def lubrication_factor(lubrication: str = "dry", params: DamageParameters | None
 
 def _jendel_table(params: DamageParameters, lubrication: str) -> np.ndarray:
     """Jendel's map as the float array the kernels read, lubrication applied."""
-    scale = lubrication_factor(lubrication, params)
+    scale = lubrication_factor(lubrication, params) * params.field_wear_factor
     return np.array([params.jendel_k1 * scale, params.jendel_k2 * scale,
                      params.jendel_k3 * scale, params.jendel_k4 * scale,
                      params.jendel_pressure_ratio, params.jendel_v1_m_per_s,
                      params.jendel_v2_m_per_s, math.log(params.jendel_pressure_band),
-                     math.log(params.jendel_velocity_band)])
+                     math.log(params.jendel_velocity_band), params.seizure_slip_m_per_s])
 
 
 @njit(cache=True)
@@ -143,6 +143,9 @@ def _jendel_k(p, v, hardness, table):
         w = _upper_weight(v, table[5], table[8])
         k = (1.0 - w) * table[1] + w * table[2]
     w = _upper_weight(p, table[4] * hardness, table[7])
+    if table[9] > 0.0:
+        # Seizure only where the slip also exceeds its threshold (the field set).
+        w *= _upper_weight(v, table[9], table[8])
     return (1.0 - w) * k + w * table[0]
 
 

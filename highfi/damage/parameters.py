@@ -61,6 +61,22 @@ class DamageParameters:
                                          "magicwear's choice: the seizure boundary is blended "
                                          "over [0.8 H/band, 0.8 H*band]; 1 gives Jendel's step "
                                          "map", lo=1.0)
+    field_wear_factor: float = sourced(
+        1.0, "-", "1 reproduces the laboratory map; the field set (DamageParameters.field()) "
+        "takes 0.25: field Archard coefficients about 4x below pin-on-disc values from the "
+        "same rail, Stockholm commuter curve R 300 m (Lewis & Olofsson, Wear 257 (2004) "
+        "721-729); allowed 0.05-1", lo=0.05, hi=1.0)
+    seizure_slip_m_per_s: float = sourced(
+        0.0, "m/s", "slip velocity above which the seizure region (p > 0.8 H) applies; 0 "
+        "is Jendel's map (any slip); the field set takes 0.2 m/s (magicwear's choice: "
+        "Jendel's seizure data come from pin-on-disc sliding at 0.05-1.8 m/s and pressures "
+        "at the edge of those tested, so high pressure at rolling slip keeps the map's "
+        "slip-velocity regions); allowed 0-1 m/s", lo=0.0, hi=1.0)
+    wet_share: float = sourced(
+        0.0, "-", "share of the days an unlubricated rail in the open is wet and wears at "
+        "lubrication_wet; 0 by default in both sets because the field factor of Lewis & "
+        "Olofsson (2004) already holds the natural lubrication of their site; a site with "
+        "weather records sets it; allowed 0-1", lo=0.0, hi=1.0)
     lubrication_wet: float = sourced(0.25, "-",
                                     "Jendel, Wear 253 (2002): natural wet rail about 1/4 of dry "
                                     "(field vs pin-on-disc tests)", lo=0.0, hi=1.0,
@@ -153,6 +169,19 @@ class DamageParameters:
             raise ValueError("DamageParameters: jendel_velocity_band must keep the two "
                              "slip-velocity bands apart (v1 * band < v2 / band), got "
                              f"{self.jendel_velocity_band!r}")
+
+    @classmethod
+    def laboratory(cls) -> DamageParameters:
+        """Jendel's published map as measured on pin-on-disc (no field factor, seizure
+        at any slip): the values of the seeds' published simulations."""
+        return cls(field_wear_factor=1.0, seizure_slip_m_per_s=0.0)
+
+    @classmethod
+    def field(cls) -> DamageParameters:
+        """The field-calibrated set: Jendel's map times the field factor 0.25 of Lewis
+        and Olofsson (2004), seizure only above 0.2 m/s of slip (see the fields'
+        sources and ``docs/damage_parameters.md``)."""
+        return cls(field_wear_factor=0.25, seizure_slip_m_per_s=0.2)
 
     def to_json(self, indent: int | None = 2) -> str:
         """The parameter values as a JSON object (field name -> number)."""
