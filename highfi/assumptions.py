@@ -58,6 +58,9 @@ class ModelAssumptions:
     traction_adhesion_share : float
         Largest share of the rail-top friction a driven axle uses for
         tractive effort in the curve (traction control keeps the rest).
+    scatter_nodes : float
+        Number of lateral offsets over which the contact scatter is
+        integrated (:func:`highfi.scatter.offset_nodes`), a whole number.
     """
 
     gauge_angle_rad: float = sourced(
@@ -74,9 +77,15 @@ class ModelAssumptions:
     traction_adhesion_share: float = sourced(
         1.0 / 3.0, "-", "magicwear's choice: traction control keeps two thirds of the "
         "adhesion in reserve in curves", lo=0.0, hi=1.0)
+    scatter_nodes: float = sourced(
+        7.0, "-", "magicwear's choice: seven equally likely offsets keep neighbouring "
+        "wear bands within a patch width of each other at 3 mm of scatter", lo=1.0, hi=41.0)
 
     def __post_init__(self):
         check_fields(self)
+        if self.scatter_nodes != int(self.scatter_nodes):
+            raise ValueError("ModelAssumptions: scatter_nodes must be a whole number, got "
+                             f"{self.scatter_nodes!r}")
         if not self.gauge_angle_rad < self.flange_angle_rad:
             raise ValueError("ModelAssumptions: gauge_angle_rad must be < flange_angle_rad, "
                              f"got {self.gauge_angle_rad!r} >= {self.flange_angle_rad!r}")

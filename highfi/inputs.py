@@ -35,7 +35,8 @@ from highfi.vehicle import PRESETS
 
 __all__ = ["NumericInput", "CategoricalInput", "INPUTS", "INPUT_COLUMNS", "DOE_INPUTS",
            "OPTIONAL_INPUTS", "LUBRICATION_STATES", "NORMAL_MODELS", "TANGENTIAL_MODELS",
-           "VEHICLE_DEFAULT", "input_table_markdown"]
+           "TRACK_QUALITY_CLASSES", "WHEEL_POPULATIONS", "VEHICLE_DEFAULT", "TRACK_QUALITY_DEFAULT",
+           "input_table_markdown"]
 
 #: Lubrication states of the rail: ``dry``; ``wet`` (natural moisture, lower
 #: rail-top wear); ``greased`` (gauge-face lubrication: greased-flange
@@ -49,8 +50,19 @@ NORMAL_MODELS = ("hertz", "non-hertzian")
 #: Kalker's exact half-space theory of steady rolling (:mod:`highfi.halfspace`),
 #: which resolves spin-dominated contacts at a thousand times the cost.
 TANGENTIAL_MODELS = ("fastsim", "exact")
+#: Track quality classes: ``ideal`` (no irregularities: every axle on its
+#: quasi-static position) and UIC 518 / EN 14363's QN1, QN2 and QN3 (QN1
+#: better than QN2, QN3 beyond QN2); each sets the default contact scatter
+#: (:mod:`highfi.scatter`).
+TRACK_QUALITY_CLASSES = ("ideal", "QN1", "QN2", "QN3")
+#: Wheel states the axles run on: ``fleet``, the vehicle preset's documented
+#: mix of new and worn wheels (:mod:`highfi.wheel_population`); ``single``,
+#: every axle on ``wheel_profile``.
+WHEEL_POPULATIONS = ("fleet", "single")
 #: Marks an input whose default is the vehicle preset's own value.
 VEHICLE_DEFAULT = "vehicle preset"
+#: Marks an input whose default follows from the scenario's track quality class.
+TRACK_QUALITY_DEFAULT = "track quality class"
 
 
 @dataclass(frozen=True)
@@ -177,11 +189,21 @@ INPUTS: dict[str, Input] = {spec.name: spec for spec in (
                  "rail head hardness (R260 about 260-300, R350HT about 350-390)"),
     NumericInput("rail_wear_mm", "mm", 0.0, 15.0, False, False, 0.0,
                  "vertical crown wear of the rail"),
+    NumericInput("lateral_sigma_mm", "mm", 0.0, 10.0, False, False, TRACK_QUALITY_DEFAULT,
+                 "standard deviation of the lateral offset between wheelset and rail "
+                 "(contact scatter); 0 runs every axle on its quasi-static position",
+                 optional=True),
     CategoricalInput("vehicle", tuple(PRESETS), "passenger",
                      "vehicle preset (highfi.vehicle)"),
     CategoricalInput("lubrication", LUBRICATION_STATES, "dry",
                      "rail state: wet scales wear as a natural wet rail; greased lubricates "
                      "the gauge corner and face", optional=True),
+    CategoricalInput("track_quality", TRACK_QUALITY_CLASSES, "ideal",
+                     "track quality class; sets lateral_sigma_mm where that is not given",
+                     optional=True),
+    CategoricalInput("wheel_population", WHEEL_POPULATIONS, "single",
+                     "fleet: the preset's mix of new and worn wheels; single: every axle on "
+                     "wheel_profile", doe=False, optional=True),
     CategoricalInput("rail_profile", None, "UIC60", "rail profile name or file",
                      doe=False, optional=True),
     CategoricalInput("wheel_profile", None, "S1002", "wheel profile name or file",

@@ -1,22 +1,25 @@
-"""From the equilibrium's contact points to per-rail damage: patches, reductions, rates.
+"""From the contact points of the equilibria to per-rail damage: patches, sums, rates.
 
-Each loaded contact point is recomputed at the converged state on the fine
-grid (:func:`highfi.contact.contact_patch`) and given to the damage models
-of :mod:`highfi.damage` (:func:`patch_damage`).  :func:`rail_reduction`
-reduces one rail's patches to its results per axle passage and per MGT,
-:func:`wheel_results` one wheel's.
+Each loaded contact point is recomputed on the fine grid
+(:func:`highfi.contact.contact_patch`) and given to the damage models of
+:mod:`highfi.damage` (:func:`patch_damage`).  :class:`RailDamage` sums one
+rail's patches over the wheel states, the offsets of the contact scatter
+and the bogie's axles into expectations per axle passage, and reduces them
+to its results per passage and per MGT; :func:`wheel_results` summarises
+one wheel's patches.
 
 Reductions
 ----------
-T-gamma sums a wheel's contact patches, FI_surf is their maximum.  Per axle
-passage (the rail sees every axle), the worn area, the damage index and the
-crack growth are averaged over the bogie's two axles.  The wear depth across
-the rail head is accumulated on the :data:`RAIL_GRID_MM` grid of the rail
-profile's lateral coordinate; ``wear_depth_max_mm`` is its maximum.  Crack
-growth (the fatigue model with the energy index) is taken at the patch that
-grows cracks fastest; the natural wear that truncates those cracks is the
-axle-averaged wear depth at that patch's centre.  Per-MGT rates are for
-traffic of this vehicle alone (:func:`highfi.damage.traffic_rates`).
+T-gamma sums a wheel's contact patches, FI_surf is their maximum.  The wear
+depth and the crack growth per axle passage are accumulated across the
+rail head on the :data:`RAIL_GRID_MM` grid of the rail profile's lateral
+coordinate; ``wear_depth_max_mm`` is the deepest wear.  The rail's crack
+growth and natural wear are read at one place, ``critical_y_mm``: where
+cracks (the fatigue model with the energy index) grow fastest, so the
+magic wear rate and the artificial removal compare the growth and the
+wear of the same cracks; where no crack grows, at the deepest wear.  Worn
+area and damage index are expectations over every patch.  Per-MGT rates
+are for traffic of this vehicle alone (:func:`highfi.damage.traffic_rates`).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from highfi.damage import (DamageParameters, PassageDamage, archard_wear, crack_
                            energy_index_N, fatigue_crack_growth_mm, fi_surf, hardness_pa,
                            lubrication_factor, patch_tgamma, traffic_rates, wlrm_damage)
 
-__all__ = ["patch_damage", "rail_reduction", "wheel_results", "RAIL_GRID_MM"]
+__all__ = ["patch_damage", "RailDamage", "wheel_results", "RAIL_GRID_MM"]
 
 #: Lateral grid of the rail profile on which wear depth is accumulated [mm].
 RAIL_GRID_MM = np.arange(-60.0, 60.0001, 0.5)
@@ -41,15 +44,27 @@ RAIL_GRID_MM = np.arange(-60.0, 60.0001, 0.5)
 
 def _wear_factor(scenario, contact_angle_rad: float, params: DamageParameters,
                  assumptions: ModelAssumptions) -> float:
-    """Lubrication factor of the wear at one contact point (dry = 1).
+    """Lubrication factor of the wear at one contact point (a dry day = 1).
 
-    ``greased`` lubricates the gauge corner and face: the greased-flange factor
-    is blended in with the same weight as the gauge-face friction.
+    An unlubricated (``dry``) rail in the open is wet on a share of the days
+    (``params.wet_share``), when it wears at the natural wet-rail factor.
+    ``greased`` lubricates the gauge corner and face: the greased-flange
+    factor is blended in with the same weight as the gauge-face friction.
     """
-    if scenario.lubrication != "greased":
-        return lubrication_factor(scenario.lubrication, params)
+    weather = 1.0 - params.wet_share + params.wet_share * lubrication_factor("wet", params)
+    if scenario.lubrication == "wet":
+        return lubrication_factor("wet", params)
+    if scenario.lubrication == "dry":
+        return weather
     weight = gauge_weight(contact_angle_rad, assumptions.gauge_angle_rad)
-    return (1.0 - weight) + weight * lubrication_factor("greased", params)
+    return (1.0 - weight) * weather + weight * lubrication_factor("greased", params)
+
+
+def _strip_load_share(patch) -> np.ndarray:
+    """Normal load of each lateral strip over the largest strip's [-]."""
+    loads = np.sum(patch.pressure * patch.dx[:, None], axis=1)
+    peak = loads.max()
+    return loads / peak if peak > 0.0 else loads
 
 
 def patch_damage(scenario, point, geometry_point, params: DamageParameters,
@@ -98,6 +113,8 @@ def patch_damage(scenario, point, geometry_point, params: DamageParameters,
         # Strip centres on the rail profile's lateral axis [mm].
         "rail_y_mm": f["rail_contact_y_mm"] + wear.strip_y_m * 1e3 * cos_angle,
         "depth_mm": wear.depth_per_strip_m * 1e3 * factor,
+        # Each strip's share of the patch's most loaded strip [-].
+        "load_share": _strip_load_share(patch),
         "crack_depth_mm": float(crack_depth_mm(crack_length, params=params)),
         "centre_y_mm": f["rail_contact_y_mm"],
         "contact_angle_rad": f["contact_angle_rad"],
@@ -107,62 +124,77 @@ def patch_damage(scenario, point, geometry_point, params: DamageParameters,
     }
 
 
-def rail_reduction(patches_by_axle, scenario, prefix: str) -> dict:
-    """Per-axle-passage and per-MGT results of one rail (see the module notes).
+class RailDamage:
+    """One rail's damage per axle passage, summed over wheel states, offsets and axles.
 
-    Parameters
-    ----------
-    patches_by_axle : list of list of dict
-        :func:`patch_damage` records of the rail's patches, one list per wheelset.
-    scenario : highfi.scenario.Scenario
-    prefix : str
-        Prefix of the result names (``""`` for the high rail, ``"low_"``).
+    Each patch is added with its weight: the probability of its wheel state
+    and offset node, divided by the number of axles of the bogie, so that
+    the sums are expectations per axle passage.  Wear depth and crack growth
+    are kept across the head on :data:`RAIL_GRID_MM`: a patch lays its
+    per-strip wear depth at its strips' positions, and its crack growth
+    across its strips in proportion to each strip's load over the most
+    loaded one's (a crack grows only in passages that load it, and most
+    under the patch's centre).  Worn area and damage index are location-free expectations.
     """
-    depth = np.zeros_like(RAIL_GRID_MM)
-    area = di = crack_growth = 0.0
-    growth_best = 0.0
-    crack_y = None
-    for patches in patches_by_axle:
-        crack_growth += max((p["crack_depth_mm"] for p in patches), default=0.0)
-        for p in patches:
-            order = np.argsort(p["rail_y_mm"])
-            depth += np.interp(RAIL_GRID_MM, p["rail_y_mm"][order], p["depth_mm"][order],
-                               left=0.0, right=0.0)
-            area += p["wear_area_mm2"]
-            di += p["di"]
-            if p["crack_depth_mm"] > growth_best:
-                growth_best, crack_y = p["crack_depth_mm"], p["centre_y_mm"]
-    axles = len(patches_by_axle)
-    depth /= axles
-    crack_growth /= axles
-    natural = float(np.interp(crack_y, RAIL_GRID_MM, depth)) if crack_y is not None \
-        else float(depth.max())
-    passage = PassageDamage(wear_depth_mm=natural, wear_area_mm2=area / axles,
-                            crack_depth_growth_mm=crack_growth, damage_index=di / axles)
-    rates = traffic_rates({scenario.vehicle: passage},
-                          [(scenario.vehicle, 1.0, scenario.axle_load_kN / GRAVITY_M_PER_S2)])
-    return {
-        f"{prefix}wear_area_mm2": passage.wear_area_mm2,
-        f"{prefix}wear_depth_max_mm": float(depth.max()),
-        f"{prefix}di_per_axle": passage.damage_index,
-        f"{prefix}crack_growth_mm_per_MGT": rates.crack_depth_growth_mm_per_MGT,
-        f"{prefix}natural_wear_mm_per_MGT": rates.wear_depth_mm_per_MGT,
-        f"{prefix}magic_wear_rate_mm_per_MGT": rates.magic_wear_rate_mm_per_MGT,
-        f"{prefix}artificial_removal_mm_per_MGT": rates.artificial_removal_mm_per_MGT,
-        f"{prefix}wear_area_mm2_per_MGT": rates.wear_area_mm2_per_MGT,
-        f"{prefix}di_per_MGT": rates.di_per_MGT,
-        f"{prefix}MGT_to_initiation": rates.MGT_to_initiation,
-    }
+
+    def __init__(self):
+        self.depth_mm = np.zeros_like(RAIL_GRID_MM)
+        self.crack_growth_mm = np.zeros_like(RAIL_GRID_MM)
+        self.wear_area_mm2 = 0.0
+        self.damage_index = 0.0
+
+    def add(self, patch: dict, weight: float) -> None:
+        """Add one :func:`patch_damage` record with its weight."""
+        y = patch["rail_y_mm"]
+        order = np.argsort(y)
+        self.depth_mm += weight * np.interp(RAIL_GRID_MM, y[order], patch["depth_mm"][order],
+                                            left=0.0, right=0.0)
+        self.crack_growth_mm += weight * patch["crack_depth_mm"] * np.interp(
+            RAIL_GRID_MM, y[order], patch["load_share"][order], left=0.0, right=0.0)
+        self.wear_area_mm2 += weight * patch["wear_area_mm2"]
+        self.damage_index += weight * patch["di"]
+
+    def critical_index(self) -> int:
+        """Grid index where cracks grow fastest; the deepest wear where none grows."""
+        if self.crack_growth_mm.max() <= 0.0:
+            return int(np.argmax(self.depth_mm))
+        return int(np.argmax(self.crack_growth_mm))
+
+    def results(self, scenario, prefix: str) -> dict:
+        """Per-axle-passage and per-MGT results (see the module notes).
+
+        Parameters
+        ----------
+        scenario : highfi.scenario.Scenario
+        prefix : str
+            Prefix of the result names (``""`` for the high rail, ``"low_"``).
+        """
+        k = self.critical_index()
+        passage = PassageDamage(wear_depth_mm=float(self.depth_mm[k]),
+                                wear_area_mm2=self.wear_area_mm2,
+                                crack_depth_growth_mm=float(self.crack_growth_mm[k]),
+                                damage_index=self.damage_index)
+        rates = traffic_rates({scenario.vehicle: passage},
+                              [(scenario.vehicle, 1.0, scenario.axle_load_kN / GRAVITY_M_PER_S2)])
+        return {
+            f"{prefix}wear_area_mm2": passage.wear_area_mm2,
+            f"{prefix}wear_depth_max_mm": float(self.depth_mm.max()),
+            f"{prefix}di_per_axle": passage.damage_index,
+            f"{prefix}crack_growth_mm_per_MGT": rates.crack_depth_growth_mm_per_MGT,
+            f"{prefix}natural_wear_mm_per_MGT": rates.wear_depth_mm_per_MGT,
+            f"{prefix}magic_wear_rate_mm_per_MGT": rates.magic_wear_rate_mm_per_MGT,
+            f"{prefix}artificial_removal_mm_per_MGT": rates.artificial_removal_mm_per_MGT,
+            f"{prefix}wear_area_mm2_per_MGT": rates.wear_area_mm2_per_MGT,
+            f"{prefix}di_per_MGT": rates.di_per_MGT,
+            f"{prefix}MGT_to_initiation": rates.MGT_to_initiation,
+            f"{prefix}critical_y_mm": float(RAIL_GRID_MM[k]),
+        }
 
 
-def wheel_results(patches, prefix: str, assumptions: ModelAssumptions) -> dict:
-    """T-gamma (sum), FI_surf (maximum) and flange contact of one wheel's patches."""
+def wheel_results(patches, assumptions: ModelAssumptions) -> tuple[float, float, bool]:
+    """T-gamma [N] (sum), FI_surf (maximum) and flange contact of one wheel's patches."""
     if not patches:
-        return {f"{prefix}tgamma_N": 0.0, f"{prefix}fi_surf": np.nan,
-                f"{prefix}flange_contact": False}
-    return {
-        f"{prefix}tgamma_N": float(sum(p["tgamma_N"] for p in patches)),
-        f"{prefix}fi_surf": float(max(p["fi_surf"] for p in patches)),
-        f"{prefix}flange_contact": bool(any(p["contact_angle_rad"] > assumptions.flange_angle_rad
-                                            for p in patches)),
-    }
+        return 0.0, np.nan, False
+    return (float(sum(p["tgamma_N"] for p in patches)),
+            float(max(p["fi_surf"] for p in patches)),
+            bool(any(p["contact_angle_rad"] > assumptions.flange_angle_rad for p in patches)))

@@ -27,16 +27,17 @@ from dataclasses import asdict, dataclass, field
 import pandas as pd
 
 from highfi.constants import GRAVITY_M_PER_S2, TRACK_BASE_M
-from highfi.inputs import INPUTS, VEHICLE_DEFAULT
+from highfi.inputs import INPUTS, TRACK_QUALITY_DEFAULT, VEHICLE_DEFAULT
+from highfi.scatter import lateral_sigma_for
 from highfi.vehicle import preset
 
 __all__ = ["Scenario", "ScenarioResult"]
 
 
 def _default(name: str):
-    """The declared default of input ``name``; None where the vehicle preset gives it."""
+    """The declared default of input ``name``; None where the preset or the class gives it."""
     default = INPUTS[name].default
-    return None if default == VEHICLE_DEFAULT else default
+    return None if default in (VEHICLE_DEFAULT, TRACK_QUALITY_DEFAULT) else default
 
 
 # The inputs a vehicle preset supplies when a scenario leaves them out, from
@@ -75,6 +76,10 @@ class Scenario:
         Rail hardness [HB].
     rail_wear_mm : float
         Vertical crown wear of the rail [mm].
+    lateral_sigma_mm : float or None
+        Standard deviation of the lateral offset between wheelset and rail
+        [mm] over which the damage is integrated (:mod:`highfi.scatter`);
+        None takes the track quality class's.
     lubrication : {"dry", "wet", "greased"}
         Rail state: ``wet`` scales wear as a natural wet rail; ``greased``
         lubricates the gauge corner and face (the greased friction of
@@ -82,6 +87,12 @@ class Scenario:
         greased-flange wear factor).
     rail_profile, wheel_profile : str
         Profile names or files (:func:`highfi.profiles.profile_from_spec`).
+    track_quality : {"ideal", "QN1", "QN2", "QN3"}
+        Track quality class: ``ideal`` (no scatter) or UIC 518's; sets
+        ``lateral_sigma_mm`` when that is None.
+    wheel_population : {"fleet", "single"}
+        ``fleet`` runs the axles on the preset's mix of new and worn wheels
+        (:mod:`highfi.wheel_population`), ``single`` every axle on ``wheel_profile``.
     normal : {"hertz", "non-hertzian"}
         Normal-contact model of the damage patches (:func:`highfi.contact.contact_patch`):
         Hertz's ellipse, or the non-Hertzian patch from the profiles'
@@ -103,7 +114,10 @@ class Scenario:
     friction: float = _default("friction")
     hardness_HB: float = _default("hardness_HB")
     rail_wear_mm: float = _default("rail_wear_mm")
+    lateral_sigma_mm: float | None = _default("lateral_sigma_mm")
     lubrication: str = _default("lubrication")
+    track_quality: str = _default("track_quality")
+    wheel_population: str = _default("wheel_population")
     rail_profile: str = _default("rail_profile")
     wheel_profile: str = _default("wheel_profile")
     normal: str = _default("normal")
@@ -115,6 +129,8 @@ class Scenario:
             value = getattr(self, name)
             if value is None and name in _FROM_VEHICLE:
                 value = _FROM_VEHICLE[name](vehicle)
+            elif value is None and name == "lateral_sigma_mm":
+                value = lateral_sigma_for(self.track_quality)
             object.__setattr__(self, name, spec.check(value))
 
     @property
@@ -148,16 +164,25 @@ class ScenarioResult:
     values : dict
         Result name (unit in the name) -> value; also readable as attributes.
     converged : bool
-        Whether the curving equilibrium was found.
+        Whether every curving equilibrium and every offset state was found.
     residual : float
-        Largest scaled residual of the equilibrium.
+        Largest scaled residual of the equilibria.
     iterations : int
-        Iterations of the curving solver's local method, every start and
-        continuation step together (:func:`highfi.curving.solve_curving`).
+        Iterations of the curving solver's local method, every wheel state,
+        start and continuation step together (:func:`highfi.curving.solve_curving`).
     timing_ms : dict
-        Milliseconds spent in the geometry, the equilibrium and the damage.
-    contacts : DataFrame or None
-        One row per loaded contact point of the equilibrium.
+        Milliseconds spent in the geometry, the equilibria and the damage.
+    equilibria : list of dict
+        Per wheel state: the ``wheel`` (:class:`highfi.wheel_population.WheelState`),
+        the equilibrium ``state``, its contact ``points``, ``iterations`` and ``residual``.
+    node_records : list of dict
+        Per wheel state and offset of the contact scatter: the wheel's label,
+        ``offset_mm``, ``weight`` (probability), the leading wheelset's
+        ``shift_mm``, whether the wheelsets' torque balance was found and the
+        wheel results (T-gamma, FI_surf, flange contact, Y/Q).
+    wear_depth_mm : dict
+        ``"high"`` and ``"low"``: the expected wear depth per axle passage
+        across the rail head [mm] on :data:`highfi.rail_damage.RAIL_GRID_MM`.
     """
 
     scenario: Scenario
@@ -166,13 +191,37 @@ class ScenarioResult:
     residual: float
     iterations: int
     timing_ms: dict = field(default_factory=dict)
-    contacts: pd.DataFrame | None = None
+    equilibria: list = field(default_factory=list)
+    node_records: list = field(default_factory=list)
+    wear_depth_mm: dict = field(default_factory=dict)
 
     def __getattr__(self, name):
         values = self.__dict__.get("values", {})
         if name in values:
             return values[name]
         raise AttributeError(name)
+
+    @property
+    def contacts(self) -> pd.DataFrame:
+        """One row per loaded contact point of each wheel state's equilibrium."""
+        from highfi.curving.model import POINT_FIELDS
+
+        records = []
+        for equilibrium in self.equilibria:
+            points = equilibrium["points"]
+            for i, axle in enumerate(("leading", "trailing")):
+                for s, rail in enumerate(("high", "low")):
+                    for k in range(2):
+                        if points[i, s, k, 0] > 0:
+                            records.append({"wheel": equilibrium["wheel"].label,
+                                            "wheelset": axle, "rail": rail, "point": k,
+                                            **dict(zip(POINT_FIELDS[1:], points[i, s, k, 1:]))})
+        return pd.DataFrame.from_records(records)
+
+    @property
+    def nodes(self) -> pd.DataFrame:
+        """:attr:`node_records` as a table, one row per wheel state and offset."""
+        return pd.DataFrame.from_records(self.node_records)
 
     def to_dict(self) -> dict:
         """Inputs, results and the solver's status as one flat record."""

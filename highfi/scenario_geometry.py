@@ -1,9 +1,10 @@
 """Contact-geometry tables of a scenario's profiles, cached per process and per crown wear.
 
-Tables are computed for crown wear on a :data:`WEAR_LEVEL_STEP_MM` grid and
-kept in a per-process cache; a scenario's ``rail_wear_mm`` is interpolated
-between the two nearest tables (:func:`highfi.geometry.blend_geometries`).
-The rail is inclined by :data:`highfi.constants.RAIL_INCLINATION_RAD`.
+Tables are computed per wheel state (:mod:`highfi.wheel_population`) for
+crown wear on a :data:`WEAR_LEVEL_STEP_MM` grid and kept in a per-process
+cache; a scenario's ``rail_wear_mm`` is interpolated between the two
+nearest tables (:func:`highfi.geometry.blend_geometries`).  The rail is
+inclined by :data:`highfi.constants.RAIL_INCLINATION_RAD`.
 """
 
 from __future__ import annotations
@@ -13,9 +14,10 @@ from functools import lru_cache
 
 from highfi.constants import RAIL_INCLINATION_RAD
 from highfi.geometry import ContactGeometry, blend_geometries, contact_geometry, prepared_profile
-from highfi.profiles import profile_from_spec
+from highfi.profiles import Profile, profile_from_spec, with_flange_thickness
+from highfi.wheel_population import WheelState
 
-__all__ = ["scenario_geometry", "WEAR_LEVEL_STEP_MM", "PROFILE_STEP_MM"]
+__all__ = ["scenario_geometry", "prepared_rail", "WEAR_LEVEL_STEP_MM", "PROFILE_STEP_MM"]
 
 #: Grid of tabulated crown-wear levels [mm].
 WEAR_LEVEL_STEP_MM = 0.5
@@ -23,25 +25,47 @@ WEAR_LEVEL_STEP_MM = 0.5
 PROFILE_STEP_MM = 0.1
 
 
-@lru_cache(maxsize=16)
-def _base_profiles(wheel_spec: str, rail_spec: str):
-    wheel = prepared_profile(profile_from_spec(wheel_spec, "wheel"), PROFILE_STEP_MM)
-    rail = prepared_profile(profile_from_spec(rail_spec, "rail"), PROFILE_STEP_MM,
-                            RAIL_INCLINATION_RAD)
-    return wheel, rail
+@lru_cache(maxsize=32)
+def _prepared_wheel(wheel_spec: str, flange_thickness_mm: float | None):
+    wheel = profile_from_spec(wheel_spec, "wheel")
+    if flange_thickness_mm is not None:
+        wheel = with_flange_thickness(wheel, flange_thickness_mm)
+    return prepared_profile(wheel, PROFILE_STEP_MM)
 
 
-@lru_cache(maxsize=256)
-def _geometry_at_level(wheel_spec: str, rail_spec: str, level: int, wheel_radius_m: float):
+@lru_cache(maxsize=512)
+def _geometry_at_level(wheel_spec: str, flange_thickness_mm: float | None, rail_spec: str,
+                       level: int, wheel_radius_m: float):
     """Contact table for crown wear ``level * WEAR_LEVEL_STEP_MM``."""
-    wheel, rail = _base_profiles(wheel_spec, rail_spec)
+    wheel, rail = _prepared_wheel(wheel_spec, flange_thickness_mm), prepared_rail(rail_spec)
     if level > 0:
         rail = rail.with_crown_wear(level * WEAR_LEVEL_STEP_MM)
     return contact_geometry(wheel, rail, wheel_radius_m=wheel_radius_m,
                             rail_inclination_rad=RAIL_INCLINATION_RAD)
 
 
-def scenario_geometry(scenario, wheel_radius_m: float) -> ContactGeometry:
+@lru_cache(maxsize=16)
+def _geometry_on_rails(wheel_spec: str, flange_thickness_mm: float | None, high: Profile,
+                       low: Profile, wheel_radius_m: float):
+    """Contact table on a given (high, low) pair of prepared rails (cached per profile object)."""
+    return contact_geometry(_prepared_wheel(wheel_spec, flange_thickness_mm), (high, low),
+                            wheel_radius_m=wheel_radius_m,
+                            rail_inclination_rad=RAIL_INCLINATION_RAD)
+
+
+@lru_cache(maxsize=16)
+def prepared_rail(spec: str) -> Profile:
+    """The rail ``spec`` as the tables use it: inclined 1:40, on the 0.1 mm grid.
+
+    This is the frame of the contact points' ``rail_contact_y_mm`` and of
+    the wear depth across the head (:mod:`highfi.profiles.wear_removal`).
+    """
+    return prepared_profile(profile_from_spec(spec, "rail"), PROFILE_STEP_MM,
+                            RAIL_INCLINATION_RAD)
+
+
+def scenario_geometry(scenario, wheel_radius_m: float, wheel: WheelState | None = None,
+                      rails: tuple[Profile, Profile] | None = None) -> ContactGeometry:
     """Contact table of the scenario's profiles, interpolated in crown wear.
 
     Parameters
@@ -50,14 +74,23 @@ def scenario_geometry(scenario, wheel_radius_m: float) -> ContactGeometry:
         Uses ``wheel_profile``, ``rail_profile`` and ``rail_wear_mm``.
     wheel_radius_m : float
         Nominal rolling radius of the vehicle's wheels [m].
+    wheel : WheelState, optional
+        The wheel state; the scenario's ``wheel_profile`` as it is when None.
+    rails : (Profile, Profile), optional
+        The high and the low rail, prepared (:func:`prepared_rail`, or worn
+        from it by :func:`highfi.profiles.remove_wear`), in place of the
+        scenario's ``rail_profile`` and crown wear.
     """
+    spec, thickness = ((scenario.wheel_profile, None) if wheel is None
+                       else (wheel.profile, wheel.flange_thickness_mm))
+    if rails is not None:
+        return _geometry_on_rails(spec, thickness, rails[0], rails[1], wheel_radius_m)
     pos = scenario.rail_wear_mm / WEAR_LEVEL_STEP_MM
     level = int(math.floor(pos))
     t = pos - level
-    lower = _geometry_at_level(scenario.wheel_profile, scenario.rail_profile, level,
-                               wheel_radius_m)
+    lower = _geometry_at_level(spec, thickness, scenario.rail_profile, level, wheel_radius_m)
     if t < 1e-12:
         return lower
-    upper = _geometry_at_level(scenario.wheel_profile, scenario.rail_profile, level + 1,
+    upper = _geometry_at_level(spec, thickness, scenario.rail_profile, level + 1,
                                wheel_radius_m)
     return blend_geometries(lower, upper, t)

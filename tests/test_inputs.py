@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 
 from highfi.assumptions import ModelAssumptions, parameter_table_markdown
 from highfi.damage.archard import LUBRICATION
-from highfi.inputs import (DOE_INPUTS, INPUTS, LUBRICATION_STATES, VEHICLE_DEFAULT,
-                           CategoricalInput, NumericInput, input_table_markdown)
+from highfi.inputs import (DOE_INPUTS, INPUTS, LUBRICATION_STATES, TRACK_QUALITY_DEFAULT,
+                           VEHICLE_DEFAULT, CategoricalInput, NumericInput, input_table_markdown)
 from highfi.scenario import Scenario
 from highfi.vehicle import PRESETS
 
@@ -31,7 +31,8 @@ def test_scenario_fields_are_the_declared_inputs_with_their_defaults():
     fields = {f.name: f.default for f in dataclasses.fields(Scenario)}
     assert set(fields) == set(INPUTS)
     for name, spec in INPUTS.items():
-        expected = None if spec.default == VEHICLE_DEFAULT else spec.default
+        expected = None if spec.default in (VEHICLE_DEFAULT, TRACK_QUALITY_DEFAULT) \
+            else spec.default
         assert fields[name] == expected, name
 
 

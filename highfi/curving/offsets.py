@@ -1,0 +1,171 @@
+"""The bogie's contacts at a lateral offset from its quasi-static equilibrium.
+
+The contact scatter (:mod:`highfi.scatter`) moves both wheelsets of a bogie
+laterally by an offset from their equilibrium positions relative to the
+rails: the track irregularities, gauge variation and wheel tolerances that
+cause it have wavelengths longer than the wheelbase, so the two wheelsets
+share it.  At the offset position the yaw-moment and torque balances of both
+wheelsets are solved again for their yaw angles and spins
+(:func:`offset_state`): the bogie re-steers quasi-statically, which holds
+for the wavelengths of alignment irregularities (3-25 m, 1-3 Hz at
+100 km/h) against the bogie's yaw response.  The lateral force balance is
+released: the difference is the dynamic force of the track that holds the
+wheelsets at the offset.  Inertia in yaw is neglected (the time-domain tier
+resolves it).  The
+shift cannot pass flange contact (:func:`flange_limits_mm`): an offset that
+would press the flange further into the rail leaves the wheelset in flange
+contact, so the probability of every larger offset is carried by the
+flange-contact state.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from highfi.curving.model import residual
+from highfi.geometry import FIELDS
+
+__all__ = ["flange_limits_mm", "offset_state", "OFFSET_TOLERANCE"]
+
+_GAP = FIELDS.index("gap_mm")
+_ANGLE = FIELDS.index("contact_angle_rad")
+_PRESENT = FIELDS.index("present")
+#: Largest scaled yaw-moment or torque residual of an offset state [-]
+#: (the equilibrium's own tolerance, :data:`highfi.curving.CONVERGED_RESIDUAL`).
+OFFSET_TOLERANCE = 1e-4
+# The unknowns re-solved (yaw and spin of each wheelset, indices into the
+# state), their forward-difference steps and largest steps [rad, -], as the
+# equilibrium solver's.
+_UNKNOWNS = np.array([1, 2, 4, 5])
+_FD_STEPS = np.array([1e-7, 1e-8, 1e-7, 1e-8])
+_MAX_STEPS = np.array([4e-3, 3e-3, 4e-3, 3e-3])
+_ITERATIONS = 30
+
+
+def _carrying_angle(values, k, side):
+    """Contact angle [rad] of the side's carrying (smallest-gap) point at table row ``k``."""
+    present = values[k, side, :, _PRESENT] > 0.0
+    gaps = np.where(present, values[k, side, :, _GAP], np.inf)
+    return values[k, side, int(np.argmin(gaps)), _ANGLE]
+
+
+def flange_limits_mm(geometry, flange_angle_rad: float) -> tuple[float, float]:
+    """Largest wheelset shifts [mm] each way before a wheel's flange carries.
+
+    Parameters
+    ----------
+    geometry : highfi.geometry.ContactGeometry
+        The wheelset's contact table (left wheel = side 0 meets its rail at
+        positive shifts, the right wheel at negative ones).
+    flange_angle_rad : float
+        Contact angle above which a contact counts as flange contact
+        (:class:`highfi.assumptions.ModelAssumptions`).
+
+    Returns
+    -------
+    (low_mm, high_mm) : tuple of float
+        The last tabulated shifts, negative and positive, before the
+        carrying contact passes to the flange; the table's ends where a
+        flange never carries within it.
+
+    Examples
+    --------
+    S1002 on UIC60 inclined 1:40 at 1435 mm gauge: about 6.3 mm of flangeway
+    clearance each way.
+
+    >>> from highfi.geometry import contact_geometry
+    >>> from highfi.profiles import standard
+    >>> table = contact_geometry(standard("S1002"), standard("UIC60"))
+    >>> flange_limits_mm(table, 0.6)
+    (-6.2, 6.2)
+    """
+    shifts = geometry.shifts_mm
+    values = geometry.values
+    zero = int(np.searchsorted(shifts, 0.0))
+    high = next((float(shifts[k - 1]) for k in range(zero + 1, shifts.size)
+                 if _carrying_angle(values, k, 0) >= flange_angle_rad), float(shifts[-1]))
+    low = next((float(shifts[k + 1]) for k in range(min(zero, shifts.size - 1) - 1, -1, -1)
+                if _carrying_angle(values, k, 1) >= flange_angle_rad), float(shifts[0]))
+    return low, high
+
+
+@njit(cache=True)
+def _worst(R):
+    return max(abs(R[1]), abs(R[2]), abs(R[4]), abs(R[5]))
+
+
+@njit(cache=True)
+def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points):
+    """The state at a lateral offset from the equilibrium (see the module notes).
+
+    Newton's method on the yaw-moment and torque balances of both wheelsets
+    in their yaw angles and spins, started from a neighbouring offset's
+    state, with a forward-difference Jacobian that is kept while the steps
+    at least halve the residual, steps bounded as the equilibrium solver's
+    and halved while the residual grows.
+
+    Parameters
+    ----------
+    X_eq : ndarray, shape (6,)
+        The equilibrium ``[y1, psi1, w1, y2, psi2, w2]`` [m, rad, -].
+    X_start : ndarray, shape (6,)
+        The state whose yaw angles and spins start the iterations.
+    offset_m : float
+        Lateral offset of both wheelsets [m].
+    low_m, high_m : float
+        Flange-contact limits of the shift [m] (:func:`flange_limits_mm`).
+    P, table, work
+        As for :func:`highfi.curving.model.residual`.
+    points : ndarray, shape (2, 2, 2, len(POINT_FIELDS))
+        Receives the contact points of the offset state.
+
+    Returns
+    -------
+    (X, worst) : tuple
+        The offset state and its largest scaled yaw-moment or torque
+        residual (below :data:`OFFSET_TOLERANCE` when found).
+    """
+    X = X_start.copy()
+    for i in range(2):
+        y = X_eq[3 * i]
+        X[3 * i] = min(max(y + offset_m, min(low_m, y)), max(high_m, y))
+    R = np.empty(6)
+    R_trial = np.empty(6)
+    X_trial = np.empty(6)
+    J = np.empty((4, 4))
+    rhs = np.empty(4)
+    residual(X, P, table, work, points, R)
+    worst = _worst(R)
+    fresh = False
+    for _ in range(_ITERATIONS):
+        if worst < OFFSET_TOLERANCE:
+            break
+        if not fresh:
+            for c in range(4):
+                X_trial[:] = X
+                X_trial[_UNKNOWNS[c]] += _FD_STEPS[c]
+                residual(X_trial, P, table, work, points, R_trial)
+                for r in range(4):
+                    J[r, c] = (R_trial[_UNKNOWNS[r]] - R[_UNKNOWNS[r]]) / _FD_STEPS[c]
+            fresh = True
+        for r in range(4):
+            rhs[r] = -R[_UNKNOWNS[r]]
+        step = np.linalg.solve(J + 1e-12 * np.eye(4), rhs)
+        scale = 1.0
+        for c in range(4):
+            scale = min(scale, _MAX_STEPS[c] / max(abs(step[c]), 1e-300))
+        X_start = X.copy()
+        for _ in range(12):
+            for c in range(4):
+                X[_UNKNOWNS[c]] = X_start[_UNKNOWNS[c]] + scale * step[c]
+            residual(X, P, table, work, points, R_trial)
+            if _worst(R_trial) < worst:
+                break
+            scale *= 0.5
+        # Keep the Jacobian while it at least halves the residual.
+        fresh = _worst(R_trial) < 0.5 * worst
+        R[:] = R_trial
+        worst = _worst(R)
+    residual(X, P, table, work, points, R)
+    return X, _worst(R)

@@ -1,0 +1,166 @@
+"""Contact scatter: quadrature, offset states, flange limits, what the scatter does to damage."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from highfi import Scenario, simulate
+from highfi.curving import contact_work, geometry_table, solve_curving
+from highfi.curving.offsets import OFFSET_TOLERANCE, _carrying_angle, flange_limits_mm, offset_state
+from highfi.curving.model import residual
+from highfi.curving_inputs import scenario_curving_parameters
+from highfi.assumptions import ModelAssumptions
+from highfi.rail_damage import RAIL_GRID_MM
+from highfi.scatter import TRACK_QUALITY_SIGMA_MM, lateral_sigma_for, offset_nodes
+from highfi.scenario_geometry import scenario_geometry
+
+
+@settings(max_examples=60, deadline=None)
+@given(sigma=st.floats(0.01, 10.0), count=st.integers(2, 41))
+def test_nodes_are_a_symmetric_rule_with_the_exact_variance(sigma, count):
+    offsets, weights = offset_nodes(sigma, count)
+    assert offsets.size == weights.size == count
+    assert math.isclose(weights.sum(), 1.0, rel_tol=1e-12)
+    np.testing.assert_allclose(offsets, -offsets[::-1], atol=1e-12)
+    assert np.all(np.diff(offsets) > 0)
+    assert math.isclose(float(np.sum(weights * offsets ** 2)), sigma ** 2, rel_tol=1e-10)
+
+
+def test_no_scatter_is_one_node_at_zero():
+    for sigma, count in ((0.0, 7), (3.0, 1)):
+        offsets, weights = offset_nodes(sigma, count)
+        assert offsets.tolist() == [0.0] and weights.tolist() == [1.0]
+
+
+@pytest.mark.parametrize("sigma, count, message", [
+    (-1.0, 7, "lateral_sigma_mm must be >= 0 mm, got -1.0"),
+    (float("nan"), 7, "lateral_sigma_mm must be >= 0 mm, got nan"),
+    (2.0, 0, "the scatter needs at least one node, got 0"),
+    (2.0, 2.5, "the scatter needs at least one node, got 2.5"),
+])
+def test_bad_quadrature_input_is_one_line(sigma, count, message):
+    with pytest.raises(ValueError) as error:
+        offset_nodes(sigma, count)
+    assert str(error.value) == message
+
+
+def test_track_quality_sets_the_scatter_unless_given():
+    assert Scenario().lateral_sigma_mm == 0.0  # ideal track: the single-point chain
+    for name, sigma in TRACK_QUALITY_SIGMA_MM.items():
+        assert Scenario(track_quality=name).lateral_sigma_mm == sigma == lateral_sigma_for(name)
+    assert Scenario(track_quality="QN3", lateral_sigma_mm=1.5).lateral_sigma_mm == 1.5
+    assert TRACK_QUALITY_SIGMA_MM["QN1"] < TRACK_QUALITY_SIGMA_MM["QN2"] \
+        < TRACK_QUALITY_SIGMA_MM["QN3"]
+
+
+@pytest.mark.parametrize("fields, message", [
+    ({"track_quality": "QN9"}, "track_quality must be one of ideal, QN1, QN2, QN3, got 'QN9'"),
+    ({"lateral_sigma_mm": -1.0}, "lateral_sigma_mm must lie in [0, 10] mm, got -1.0"),
+    ({"wheel_population": "all"}, "wheel_population must be one of fleet, single, got 'all'"),
+])
+def test_bad_scatter_inputs_are_one_line(fields, message):
+    with pytest.raises(ValueError) as error:
+        Scenario(**fields)
+    assert str(error.value) == message
+
+
+@pytest.fixture(scope="module")
+def new_profiles_table():
+    return scenario_geometry(Scenario(), 0.46)
+
+
+def test_flange_limits_are_the_last_shifts_before_the_flange_carries(new_profiles_table):
+    table = new_profiles_table
+    low, high = flange_limits_mm(table, 0.6)
+    # S1002 on UIC60 1:40 at 1435 mm gauge and 1360 mm back to back is
+    # symmetric: the same flangeway clearance each way.
+    assert low == -high and 5.5 < high < 7.0
+    shifts = table.shifts_mm
+    k = int(np.argmin(np.abs(shifts - high)))
+    assert _carrying_angle(table.values, k, 0) < 0.6 <= _carrying_angle(table.values, k + 1, 0)
+    k = int(np.argmin(np.abs(shifts - low)))
+    assert _carrying_angle(table.values, k, 1) < 0.6 <= _carrying_angle(table.values, k - 1, 1)
+
+
+@pytest.fixture(scope="module")
+def r800():
+    scenario = Scenario(vehicle="passenger", radius_m=800.0, cant_mm=80.0, speed_kmh=100.0)
+    geometry = scenario_geometry(scenario, 0.46)
+    parameters = scenario_curving_parameters(scenario, ModelAssumptions())
+    X, points, _, worst = solve_curving(parameters, geometry)
+    assert worst < 1e-4
+    return parameters, geometry, X, points
+
+
+def test_zero_offset_is_the_equilibrium(r800):
+    parameters, geometry, X, points = r800
+    table = geometry_table(geometry)
+    node_points = np.zeros_like(points)
+    state, worst = offset_state(X, X, 0.0, -6.2e-3, 6.2e-3, parameters, table,
+                                contact_work(20, 20), node_points)
+    np.testing.assert_array_equal(state, X)
+    assert worst < OFFSET_TOLERANCE
+    np.testing.assert_allclose(node_points, points, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("offset_mm", [-3.0, -1.0, 0.5, 4.0])
+def test_offset_states_balance_yaw_and_torque_and_stop_at_the_flange(r800, offset_mm):
+    parameters, geometry, X, points = r800
+    table = geometry_table(geometry)
+    work = contact_work(20, 20)
+    node_points = np.zeros_like(points)
+    state, worst = offset_state(X, X, offset_mm * 1e-3, -6.2e-3, 6.2e-3, parameters, table,
+                                work, node_points)
+    assert worst < OFFSET_TOLERANCE
+    for i in (0, 3):
+        assert state[i] == pytest.approx(min(max(X[i] + offset_mm * 1e-3, -6.2e-3), 6.2e-3),
+                                         abs=1e-15)
+    R = np.empty(6)
+    residual(state, parameters, table, work, node_points, R)
+    assert max(abs(R[1]), abs(R[2]), abs(R[4]), abs(R[5])) < OFFSET_TOLERANCE
+    # The released lateral balance: moving outwards needs an outward push of the track.
+    assert np.sign(R[0]) == -np.sign(offset_mm) or abs(R[0]) < 1e-3
+
+
+def test_vanishing_scatter_gives_the_single_point_results():
+    base = dict(vehicle="freight", radius_m=600.0, cant_mm=100.0, speed_kmh=80.0)
+    point = simulate(Scenario(**base)).to_dict()
+    narrow = simulate(Scenario(**base, lateral_sigma_mm=1e-7)).to_dict()
+    for name in ("tgamma_N", "wear_area_mm2", "di_per_axle", "low_wear_area_mm2",
+                 "crack_growth_mm_per_MGT", "natural_wear_mm_per_MGT"):
+        assert narrow[name] == pytest.approx(point[name], rel=1e-4, abs=1e-15), name
+
+
+@pytest.fixture(scope="module")
+def tangent():
+    base = dict(vehicle="passenger", radius_m=math.inf, cant_mm=0.0, speed_kmh=120.0)
+    return simulate(Scenario(**base)), simulate(Scenario(**base, track_quality="QN2"))
+
+
+def test_scatter_on_tangent_track_is_symmetric_between_the_rails(tangent):
+    _, scattered = tangent
+    values = scattered.to_dict()
+    assert scattered.converged
+    for name in ("wear_area_mm2", "tgamma_N", "di_per_axle", "wear_depth_max_mm"):
+        assert values[name] == pytest.approx(values["low_" + name], rel=1e-6), name
+    high = scattered.wear_depth_mm["high"]
+    np.testing.assert_allclose(high, scattered.wear_depth_mm["low"], rtol=0,
+                               atol=1e-5 * high.max())
+
+
+def test_scatter_spreads_the_running_band(tangent):
+    point, scattered = tangent
+
+    def band_mm(depth):
+        worn = RAIL_GRID_MM[depth > 0.05 * depth.max()]
+        return worn.max() - worn.min()
+
+    assert band_mm(scattered.wear_depth_mm["high"]) > 1.5 * band_mm(point.wear_depth_mm["high"])
+    nodes = scattered.nodes
+    assert len(nodes) == 7 and nodes["weight"].sum() == pytest.approx(1.0)
+    assert nodes["converged"].all()
