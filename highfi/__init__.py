@@ -13,7 +13,11 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0+unknown"
 
-__all__ = ["Scenario", "ScenarioResult", "simulate", "simulate_batch"]
+__all__ = ["Scenario", "ScenarioResult", "simulate", "simulate_batch", "evolve", "Evolution",
+           "DamageParameters"]
+# Where each lazily imported name lives.
+_MODULES = {"evolve": "highfi.evolution", "Evolution": "highfi.evolution",
+            "DamageParameters": "highfi.damage"}
 
 
 def __getattr__(name):
@@ -21,5 +25,5 @@ def __getattr__(name):
     # so that ``import highfi.profiles`` stays light.
     if name in __all__:
         from importlib import import_module
-        return getattr(import_module("highfi.simulation"), name)
+        return getattr(import_module(_MODULES.get(name, "highfi.simulation")), name)
     raise AttributeError(f"module 'highfi' has no attribute {name!r}")

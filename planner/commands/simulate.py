@@ -1,4 +1,14 @@
-"""``magicwear simulate``: one curving scenario through the high-fidelity chain."""
+"""``magicwear simulate``: one curving scenario through the high-fidelity chain.
+
+The scenario options are shared with ``magicwear evolve``:
+:func:`add_scenario_options` declares them on a parser,
+:func:`scenario_from_args` builds the :class:`highfi.scenario.Scenario` and
+:func:`damage_parameters_from_args` the damage-model parameters from the
+parsed arguments.  The new categorical options (``--track-quality``,
+``--wheel-population``, ``--damage-set``) are checked when the command runs,
+not by argparse, so a bad value ends with the command line's one-line error
+(exit status 2) naming the allowed values.
+"""
 
 from __future__ import annotations
 
@@ -6,8 +16,15 @@ import json
 import math
 from pathlib import Path
 
-from highfi.inputs import NORMAL_MODELS, TANGENTIAL_MODELS
+from highfi.inputs import (INPUTS, NORMAL_MODELS, TANGENTIAL_MODELS, TRACK_QUALITY_CLASSES,
+                           WHEEL_POPULATIONS)
 from highfi.vehicle import preset_names
+
+#: The damage-parameter sets of ``--damage-set``: names of
+#: :class:`highfi.damage.DamageParameters` class methods.
+DAMAGE_SETS = ("laboratory", "field")
+# Defaults the command line gives where the Scenario's own would be straight track.
+_CLI_DEFAULTS = {"radius_m": 600.0, "cant_mm": 80.0}
 
 _OPTIONS = (
     # (option, Scenario field, type, help)
@@ -22,12 +39,16 @@ _OPTIONS = (
     ("--friction", "friction", float, "friction coefficient on the rail top (default 0.4)"),
     ("--hardness-HB", "hardness_HB", float, "rail hardness [HB] (default 280)"),
     ("--rail-wear-mm", "rail_wear_mm", float, "vertical crown wear of the rail [mm] (default 0)"),
+    ("--lateral-sigma-mm", "lateral_sigma_mm", float,
+     "standard deviation of the lateral offset between wheelset and rail (contact scatter) "
+     "[mm], in [0, 10]; overrides the track quality class's (default: the class's)"),
 )
 
 _SECTIONS = (
     ("Bogie", (("angle_of_attack_mrad", "mrad"), ("trailing_angle_of_attack_mrad", "mrad"),
                ("lateral_shift_mm", "mm"), ("trailing_lateral_shift_mm", "mm"),
-               ("y_over_q", "-"))),
+               ("y_over_q", "-"), ("y_over_q_max", "- (largest of the scatter)"),
+               ("flange_contact_share", "- (of the leading high-rail wheel's passages)"))),
     ("High rail (outer)", None),
     ("Low rail (inner)", "low_"),
 )
@@ -38,15 +59,16 @@ _RAIL_FIELDS = (
     ("MGT_to_initiation", "MGT"), ("crack_growth_mm_per_MGT", "mm/MGT"),
     ("natural_wear_mm_per_MGT", "mm/MGT"), ("magic_wear_rate_mm_per_MGT", "mm/MGT"),
     ("artificial_removal_mm_per_MGT", "mm/MGT"),
+    ("critical_y_mm", "mm (where growth and wear are read)"),
 )
 
 
-def add_parser(subparsers) -> None:
-    parser = subparsers.add_parser(
-        "simulate", help="simulate one curving scenario (wear, RCF, crack growth, rates)",
-        description="Quasi-static curving of one bogie of the vehicle, contact patches, wear, "
-                    "T-gamma, shakedown, damage index and crack growth for the high and the "
-                    "low rail, and the per-MGT rates for traffic of this vehicle alone.")
+def add_scenario_options(parser) -> None:
+    """Declare the scenario and damage-parameter options on ``parser``.
+
+    Read them back with :func:`scenario_from_args` and
+    :func:`damage_parameters_from_args`.
+    """
     parser.add_argument("--vehicle", default="passenger", choices=preset_names(),
                         help="vehicle preset (default passenger)")
     for option, field, kind, text in _OPTIONS:
@@ -61,37 +83,115 @@ def add_parser(subparsers) -> None:
                              "non-Hertzian patch from the profiles (default hertz)")
     parser.add_argument("--tangential", default="fastsim", choices=TANGENTIAL_MODELS,
                         help="tangential contact (default fastsim)")
-    parser.add_argument("--params", type=Path, default=None,
-                        help="damage-model parameters as JSON (DamageParameters.to_json)")
+    quality = INPUTS["track_quality"]
+    parser.add_argument("--track-quality", dest="track_quality", default=quality.default,
+                        metavar="{" + ",".join(TRACK_QUALITY_CLASSES) + "}",
+                        help="track quality class: ideal (no contact scatter) or UIC 518's "
+                             "QN1, QN2, QN3; sets the contact scatter unless "
+                             f"--lateral-sigma-mm is given (default {quality.default})")
+    population = INPUTS["wheel_population"]
+    parser.add_argument("--wheel-population", dest="wheel_population",
+                        default=population.default,
+                        metavar="{" + ",".join(WHEEL_POPULATIONS) + "}",
+                        help="fleet: the vehicle preset's mix of new and worn wheels; single: "
+                             f"every axle on --wheel (default {population.default})")
+    parser.add_argument("--params", type=Path, default=None, metavar="FILE",
+                        help="damage-model parameters as JSON (DamageParameters.to_json); "
+                             "keys left out keep the laboratory values; not with --damage-set")
+    parser.add_argument("--damage-set", dest="damage_set", default=None,
+                        metavar="{" + ",".join(DAMAGE_SETS) + "}",
+                        help="damage-model parameter set: laboratory (Jendel's pin-on-disc "
+                             "wear map, DamageParameters.laboratory()) or field (wear map "
+                             "times 0.25, seizure only above 0.2 m/s of slip, "
+                             "DamageParameters.field()); not with --params (default: "
+                             "DamageParameters(), the laboratory values)")
+
+
+def scenario_from_args(args):
+    """The :class:`highfi.scenario.Scenario` of the options of :func:`add_scenario_options`.
+
+    Raises a one-line ``ValueError`` naming the field for an input outside
+    its domain or values.
+    """
+    from highfi.scenario import Scenario
+
+    fields = {"vehicle": args.vehicle, "lubrication": args.lubrication,
+              "rail_profile": args.rail, "wheel_profile": args.wheel,
+              "normal": args.normal, "tangential": args.tangential,
+              "track_quality": args.track_quality, "wheel_population": args.wheel_population,
+              **_CLI_DEFAULTS}
+    for _, field, _, _ in _OPTIONS:
+        if getattr(args, field) is not None:
+            fields[field] = getattr(args, field)
+    return Scenario(**fields)
+
+
+def damage_parameters_from_args(args):
+    """The :class:`highfi.damage.DamageParameters` of ``--params`` or ``--damage-set``.
+
+    None where neither is given (the simulator's defaults); a one-line
+    ``ValueError`` where both are, or for an unknown set.
+    """
+    from highfi.damage import DamageParameters
+
+    if args.params is not None and args.damage_set is not None:
+        raise ValueError("--params and --damage-set are mutually exclusive: give one")
+    if args.damage_set is not None:
+        if args.damage_set not in DAMAGE_SETS:
+            raise ValueError(f"--damage-set must be one of {', '.join(DAMAGE_SETS)}, "
+                             f"got {args.damage_set!r}")
+        return getattr(DamageParameters, args.damage_set)()
+    if args.params is not None:
+        return DamageParameters.from_json(args.params.read_text())
+    return None
+
+
+def damage_label(args) -> str:
+    """Which damage parameters the options chose, in words."""
+    if args.damage_set is not None:
+        return f"{args.damage_set} damage set"
+    if args.params is not None:
+        return f"damage parameters from {args.params}"
+    return "laboratory damage set (default)"
+
+
+def scenario_line(scenario, args) -> str:
+    """One paragraph describing the scenario and the damage parameters."""
+    s = scenario
+    return (f"{s.vehicle}, axle load {s.axle_load_kN:.1f} kN, R {s.radius_m:g} m, "
+            f"{s.speed_kmh:g} km/h, cant {s.cant_mm:g} mm, kx {s.kx_MN_per_m:g} / "
+            f"ky {s.ky_MN_per_m:g} MN/m, friction {s.friction:g}, {s.hardness_HB:g} HB, "
+            f"crown wear {s.rail_wear_mm:g} mm, {s.lubrication}, "
+            f"{s.wheel_profile} on {s.rail_profile}\n"
+            f"track quality {s.track_quality} (lateral sigma {s.lateral_sigma_mm:g} mm), "
+            f"{s.wheel_population} wheel population, {damage_label(args)}")
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "simulate", help="simulate one curving scenario (wear, RCF, crack growth, rates)",
+        description="Quasi-static curving of one bogie of the vehicle, contact patches, wear, "
+                    "T-gamma, shakedown, damage index and crack growth for the high and the "
+                    "low rail, and the per-MGT rates for traffic of this vehicle alone.")
+    add_scenario_options(parser)
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.set_defaults(run=run)
 
 
 def run(args) -> int:
     # Imported here so that the command line starts without compiling kernels.
-    from highfi.damage import DamageParameters
-    from highfi.simulation import Scenario, simulate
+    from highfi.simulation import simulate
 
-    fields = {"vehicle": args.vehicle, "lubrication": args.lubrication,
-              "rail_profile": args.rail, "wheel_profile": args.wheel,
-              "normal": args.normal, "tangential": args.tangential,
-              "radius_m": 600.0, "cant_mm": 80.0}
-    for _, field, _, _ in _OPTIONS:
-        if getattr(args, field) is not None:
-            fields[field] = getattr(args, field)
-    params = DamageParameters.from_json(args.params.read_text()) if args.params else None
-    result = simulate(Scenario(**fields), params)
+    scenario = scenario_from_args(args)
+    params = damage_parameters_from_args(args)
+    result = simulate(scenario, params)
     record = result.to_dict()
     if args.json:
         print(json.dumps({**record, "timing_ms": result.timing_ms},
                          indent=2, default=_json_value, allow_nan=True))
         return 0
     s = result.scenario
-    print(f"{s.vehicle}, axle load {s.axle_load_kN:.1f} kN, R {s.radius_m:g} m, "
-          f"{s.speed_kmh:g} km/h, cant {s.cant_mm:g} mm, kx {s.kx_MN_per_m:g} / "
-          f"ky {s.ky_MN_per_m:g} MN/m, friction {s.friction:g}, {s.hardness_HB:g} HB, "
-          f"crown wear {s.rail_wear_mm:g} mm, {s.lubrication}, "
-          f"{s.wheel_profile} on {s.rail_profile}")
+    print(scenario_line(s, args))
     print(f"unbalanced lateral acceleration {s.lateral_acceleration_m_per_s2:.2f} m/s2; "
           f"{'converged' if result.converged else 'NOT CONVERGED'} "
           f"(residual {result.residual:.1e}, {result.iterations} iterations)")

@@ -1,0 +1,174 @@
+"""Rail profile evolution: the wear-step loop of the KTH method.
+
+:func:`evolve` runs a scenario's traffic over a rail pair in steps
+(Jendel [1]_; Enblom and Berg [2]_; Dirks [3]_): simulate the scenario on the
+current high and low rails (:func:`highfi.simulate` with ``rails=``, every
+wheel state and offset of the contact scatter), take each rail's expected
+wear depth across the head per MGT, choose the traffic step so that the
+deepest wear of the step is :data:`MAX_STEP_DEPTH_MM`, smooth the step's
+depth over the contact scale, remove it from the rail
+(:func:`highfi.profiles.remove_wear`), rebuild the contact geometry on the
+worn rails and repeat until the traffic is run.  A new, conformal-free
+profile wears fast and slows as the head and the wheels' running bands
+conform; the rates per step show that.
+
+References
+----------
+.. [1] T. Jendel, "Prediction of wheel profile wear: comparisons with field
+   measurements", Wear 253 (2002) 89-99, doi:10.1016/S0043-1648(02)00087-X.
+.. [2] R. Enblom, M. Berg, "Proposed procedure and trial simulation of rail
+   profile evolution due to uniform wear", Proceedings of the Institution of
+   Mechanical Engineers, Part F 222 (2008) 15-25.
+.. [3] B. Dirks, *Simulation and measurement of wheel on rail fatigue and
+   wear*, doctoral thesis, KTH Royal Institute of Technology, 2015.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pandas as pd
+
+from highfi.assumptions import ModelAssumptions
+from highfi.constants import GRAVITY_M_PER_S2
+from highfi.damage import DamageParameters
+from highfi.profiles.wear_removal import remove_wear, smoothed_wear_depth
+from highfi.rail_damage import RAIL_GRID_MM
+from highfi.scenario import Scenario
+from highfi.scenario_geometry import prepared_rail
+from highfi.simulation import simulate
+
+__all__ = ["Evolution", "evolve", "MAX_STEP_DEPTH_MM", "MAX_WEAR_PER_STEP_MM", "SMOOTHING_MM",
+           "RATE_COLUMNS"]
+
+#: Deepest wear of one traffic step [mm] (0.05-0.1 mm in the KTH studies).
+MAX_STEP_DEPTH_MM = 0.1
+#: Deepest wear a step may remove whatever ``max_steps`` asks [mm]: beyond
+#: it the profile update would not follow the contact's change.
+MAX_WEAR_PER_STEP_MM = 1.0
+#: Length of the moving average that smooths a step's wear depth [mm]: the
+#: width of a contact patch across the head.
+SMOOTHING_MM = 5.0
+#: Rates of each step, per rail (``low_`` for the low rail).
+RATE_COLUMNS = ("natural_wear_mm_per_MGT", "crack_growth_mm_per_MGT",
+                "artificial_removal_mm_per_MGT", "wear_area_mm2_per_MGT", "di_per_MGT")
+
+
+@dataclass(frozen=True)
+class Evolution:
+    """The result of :func:`evolve`.
+
+    Attributes
+    ----------
+    steps : DataFrame
+        One row per traffic step: ``MGT_start``, ``MGT_end``, the rates on
+        the rails of the step's start (:data:`RATE_COLUMNS`, ``low_`` for
+        the low rail), the deepest wear rate across each head
+        (``wear_depth_rate_max_mm_per_MGT``), and at the step's end the worn
+        area (``worn_area_mm2``) and deepest accumulated wear
+        (``wear_depth_max_mm``) of each rail, and ``converged``.
+    profiles : list of (float, Profile, Profile)
+        The MGT and the high and low rail at the start and after every step.
+    """
+
+    steps: pd.DataFrame
+    profiles: list
+
+    def profile_frame(self) -> pd.DataFrame:
+        """The profiles as one long table: ``MGT``, ``rail``, ``y_mm``, ``z_mm``."""
+        frames = [pd.DataFrame({"MGT": mgt, "rail": rail, "y_mm": profile.y, "z_mm": profile.z})
+                  for mgt, high, low in self.profiles
+                  for rail, profile in (("high", high), ("low", low))]
+        return pd.concat(frames, ignore_index=True)
+
+
+def _check(scenario, mgt, max_step_depth_mm, max_steps):
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"evolve: expected a Scenario, got {type(scenario).__name__}")
+    if not (isinstance(mgt, (int, float)) and 0.0 < mgt <= 1000.0):
+        raise ValueError(f"evolve: mgt must lie in (0, 1000] MGT, got {mgt!r}")
+    if not (isinstance(max_step_depth_mm, (int, float)) and 0.0 < max_step_depth_mm <= 1.0):
+        raise ValueError(f"evolve: max_step_depth_mm must lie in (0, 1] mm, got "
+                         f"{max_step_depth_mm!r}")
+    if not (isinstance(max_steps, int) and max_steps >= 1):
+        raise ValueError(f"evolve: max_steps must be a whole number >= 1, got {max_steps!r}")
+
+
+def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = None,
+           assumptions: ModelAssumptions | None = None,
+           max_step_depth_mm: float = MAX_STEP_DEPTH_MM, smoothing_mm: float = SMOOTHING_MM,
+           max_steps: int = 50) -> Evolution:
+    """Wear the scenario's rails under ``mgt`` of its own traffic, step by step.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The traffic (vehicle, its wheel population and the contact scatter)
+        and the starting rail (``rail_profile`` with ``rail_wear_mm`` of
+        crown wear), the same for the high and the low rail.
+    mgt : float
+        Traffic to run [MGT], in (0, 1000].
+    params, assumptions
+        As for :func:`highfi.simulate`.
+    max_step_depth_mm : float
+        Deepest wear of one step [mm].
+    smoothing_mm : float
+        Length of the moving average of each step's depth [mm].
+    max_steps : int
+        Most steps: where wear is fast, a step carries at least
+        ``mgt / max_steps`` MGT, so its deepest wear may exceed
+        ``max_step_depth_mm``, up to :data:`MAX_WEAR_PER_STEP_MM` (a
+        ``ValueError`` beyond).
+
+    Returns
+    -------
+    Evolution
+
+    Examples
+    --------
+    Passenger traffic in a wide curve, field-calibrated wear:
+
+    >>> from highfi import DamageParameters, Scenario, evolve
+    >>> run = evolve(Scenario(vehicle="passenger", radius_m=2500.0, cant_mm=80.0,
+    ...                       speed_kmh=160.0), 2.0, DamageParameters.field(), max_steps=4)
+    >>> [round(float(mgt), 2) for mgt in run.steps["MGT_end"]]
+    [1.1, 2.0]
+    """
+    _check(scenario, mgt, max_step_depth_mm, max_steps)
+    base = prepared_rail(scenario.rail_profile)
+    if scenario.rail_wear_mm > 0.0:
+        base = base.with_crown_wear(scenario.rail_wear_mm)
+    high = low = base
+    profiles = [(0.0, high, low)]
+    passages_per_MGT = 1e6 / (scenario.axle_load_kN / GRAVITY_M_PER_S2)
+    rows = []
+    done = 0.0
+    while done < mgt * (1.0 - 1e-9) and len(rows) < max_steps:
+        result = simulate(scenario, params, assumptions, rails=(high, low))
+        rates = {rail: result.wear_depth_mm[rail] * passages_per_MGT for rail in ("high", "low")}
+        deepest = max(float(rate.max()) for rate in rates.values())
+        step = mgt - done if deepest <= 0.0 else max_step_depth_mm / deepest
+        step = min(max(step, mgt / max_steps), mgt - done)
+        if mgt - done - step < 0.1 * step:
+            step = mgt - done  # no sliver of a last step
+        if deepest * step > MAX_WEAR_PER_STEP_MM:
+            raise ValueError(f"evolve: step {len(rows) + 1} would wear {deepest * step:.3g} mm "
+                             f"deep ({deepest:.3g} mm/MGT over {step:.3g} MGT), more than "
+                             f"{MAX_WEAR_PER_STEP_MM:g} mm; allow more steps (max_steps)")
+        row = {"MGT_start": done, "MGT_end": done + step, "converged": result.converged}
+        worn = {}
+        for rail, prefix, profile in (("high", "", high), ("low", "low_", low)):
+            for name in RATE_COLUMNS:
+                row[prefix + name] = result.values[prefix + name]
+            row[prefix + "wear_depth_rate_max_mm_per_MGT"] = float(rates[rail].max())
+            depth = smoothed_wear_depth(RAIL_GRID_MM, rates[rail] * step, smoothing_mm)
+            worn[rail] = remove_wear(profile, RAIL_GRID_MM, depth) if depth.max() > 0.0 \
+                else profile
+            row[prefix + "worn_area_mm2"] = float(worn[rail].metadata.get("worn_area_mm2", 0.0))
+            row[prefix + "wear_depth_max_mm"] = float(
+                worn[rail].metadata.get("wear_depth_max_mm", 0.0))
+        high, low = worn["high"], worn["low"]
+        done += step
+        profiles.append((done, high, low))
+        rows.append(row)
+    return Evolution(steps=pd.DataFrame.from_records(rows), profiles=profiles)

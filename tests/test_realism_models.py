@@ -1,0 +1,217 @@
+"""Wheel populations, the rail's damage sums, the field-calibrated wear set and rail evolution."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from highfi import Scenario, evolve, simulate
+from highfi.damage import DamageParameters
+from highfi.damage.archard import jendel_wear_coefficient
+from highfi.profiles import flange_dimensions
+from highfi.rail_damage import RAIL_GRID_MM, RailDamage
+from highfi.scenario_geometry import _prepared_wheel
+from highfi.vehicle import preset_names
+from highfi.wheel_population import DEFAULT_MIXES, MEASURED_WHEELS, wheel_states
+
+# --- wheel populations -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("vehicle", preset_names())
+def test_every_preset_has_a_mix_of_new_and_worn_wheels(vehicle):
+    states = wheel_states(vehicle, "S1002")
+    assert sum(s.weight for s in states) == pytest.approx(1.0)
+    assert states[0].label == "design" and len(states) >= 3
+    for state in states:
+        thickness = flange_dimensions(_prepared_wheel(state.profile,
+                                                      state.flange_thickness_mm))
+        if state.flange_thickness_mm is not None:
+            # EN 15313's flange thickness, measured on the worn wheel the tables use.
+            assert thickness["flange_thickness_mm"] == pytest.approx(state.flange_thickness_mm,
+                                                                     abs=0.05)
+    assert set(DEFAULT_MIXES) == set(preset_names())
+
+
+def test_single_population_and_an_overriding_mix():
+    assert [s.label for s in wheel_states("freight", "S1002", "single")] == ["design"]
+    states = wheel_states("passenger", "S1002", mix={"design": 0.5, "avg_wheel": 0.5,
+                                                     "Sd 29 mm": 0.0})
+    assert [(s.label, s.profile, s.weight) for s in states] == [
+        ("design", "S1002", 0.5), ("avg_wheel", "avg_wheel", 0.5)]
+    assert set(MEASURED_WHEELS) <= {"avg_wheel", "Car7216_0001r", "Car7358_0001r"}
+
+
+@pytest.mark.parametrize("mix, message", [
+    ({"design": 0.5, "Sd 29 mm": 0.4}, "wheel mix: shares must sum to 1, got 0.9"),
+    ({"design": 1.5, "Sd 29 mm": -0.5}, "wheel mix: share of 'design' must lie in [0, 1], "
+                                          "got 1.5"),
+    ({"hollow": 1.0}, "wheel mix: unknown wheel state 'hollow'; use 'design', "
+                      "'Sd <thickness> mm' or one of avg_wheel, Car7216_0001r, Car7358_0001r"),
+    ({"Sd 21 mm": 1.0}, "wheel mix: flange thickness 21 mm must lie in (22, 32.5] mm"),
+    ({}, "wheel mix: needs at least one wheel state"),
+])
+def test_bad_mixes_are_one_line(mix, message):
+    with pytest.raises(ValueError) as error:
+        wheel_states("passenger", "S1002", mix=mix)
+    assert str(error.value) == message
+
+
+def test_a_fleet_is_the_weighted_sum_of_its_wheel_states():
+    base = dict(vehicle="freight", radius_m=1000.0, cant_mm=60.0, speed_kmh=90.0)
+    mix = {"design": 0.6, "Sd 29.5 mm": 0.4}
+    fleet = simulate(Scenario(**base, wheel_population="fleet"), wheel_mix=mix)
+    alone = [simulate(Scenario(**base, wheel_population="fleet"), wheel_mix={label: 1.0})
+             for label in mix]
+    assert [e["wheel"].label for e in fleet.equilibria] == list(mix)
+    for name in ("wear_area_mm2", "di_per_axle", "tgamma_N", "low_wear_area_mm2"):
+        expected = sum(w * r.to_dict()[name] for w, r in zip(mix.values(), alone))
+        assert fleet.to_dict()[name] == pytest.approx(expected, rel=1e-9), name
+    np.testing.assert_allclose(
+        fleet.wear_depth_mm["high"],
+        sum(w * r.wear_depth_mm["high"] for w, r in zip(mix.values(), alone)), rtol=1e-9,
+        atol=1e-18)
+
+
+# --- the rail's damage sums --------------------------------------------------------------------
+
+
+def _patch(centre_mm, depth_mm, crack_mm, area=1.0):
+    y = centre_mm + np.linspace(-2.0, 2.0, 9)
+    shape = 1.0 - ((y - centre_mm) / 2.0) ** 2
+    return {"rail_y_mm": y, "depth_mm": depth_mm * shape, "load_share": shape,
+            "crack_depth_mm": crack_mm, "wear_area_mm2": area, "di": 1e-6}
+
+
+def test_crack_growth_and_the_wear_that_truncates_it_are_read_at_one_place():
+    damage = RailDamage()
+    damage.add(_patch(-30.0, 1e-6, 4e-6), 0.5)   # gauge corner: cracks grow
+    damage.add(_patch(0.0, 5e-6, 0.0), 0.5)      # crown: wears, no cracks
+    k = damage.critical_index()
+    assert RAIL_GRID_MM[k] == -30.0
+    assert damage.crack_growth_mm[k] == pytest.approx(2e-6)
+    assert damage.depth_mm[k] == pytest.approx(0.5e-6)
+    assert damage.wear_area_mm2 == pytest.approx(1.0) and damage.damage_index == pytest.approx(1e-6)
+    results = damage.results(Scenario(vehicle="freight"), "")
+    passages = 1e6 / (Scenario(vehicle="freight").axle_load_kN / 9.81)
+    assert results["critical_y_mm"] == -30.0
+    assert results["crack_growth_mm_per_MGT"] == pytest.approx(2e-6 * passages)
+    assert results["natural_wear_mm_per_MGT"] == pytest.approx(0.5e-6 * passages)
+    assert results["wear_depth_max_mm"] == pytest.approx(2.5e-6)
+
+
+def test_without_crack_growth_the_deepest_wear_is_read():
+    damage = RailDamage()
+    damage.add(_patch(10.0, 3e-6, 0.0), 1.0)
+    assert RAIL_GRID_MM[damage.critical_index()] == 10.0
+
+
+# --- the field-calibrated wear set ---------------------------------------------------------------
+
+
+def test_laboratory_set_is_jendels_published_map():
+    lab = DamageParameters.laboratory()
+    assert lab == DamageParameters()
+    # Jendel, Wear 253 (2002): k1 = 300-400e-4 above 0.8 H whatever the slip.
+    assert jendel_wear_coefficient(3e9, 0.05, 2.55e9, params=lab) == pytest.approx(350e-4)
+
+
+def test_field_set_scales_the_map_and_keeps_seizure_to_sliding_contacts():
+    lab, field = DamageParameters.laboratory(), DamageParameters.field()
+    hardness = 2.55e9
+    # Below 0.8 H every region scales by Lewis and Olofsson's (2004) field factor 1/4.
+    for v in (0.05, 0.4, 2.0):
+        assert jendel_wear_coefficient(1e9, v, hardness, params=field) == pytest.approx(
+            0.25 * jendel_wear_coefficient(1e9, v, hardness, params=lab))
+    # Above 0.8 H at rolling slip: the mild region k2, not seizure.
+    assert jendel_wear_coefficient(3e9, 0.05, hardness, params=field) == pytest.approx(
+        0.25 * 5.5e-4)
+    # Above 0.8 H while sliding fast: seizure, k1, times the field factor.
+    assert jendel_wear_coefficient(3e9, 1.0, hardness, params=field) == pytest.approx(
+        0.25 * 350e-4)
+
+
+def test_field_set_on_a_crown_contact_is_a_quarter_of_the_laboratory_wear():
+    scenario = Scenario(vehicle="passenger", radius_m=3000.0, cant_mm=40.0, speed_kmh=120.0)
+    lab = simulate(scenario, DamageParameters.laboratory()).to_dict()
+    field = simulate(scenario, DamageParameters.field()).to_dict()
+    assert lab["p0_MPa"] if "p0_MPa" in lab else True
+    assert field["low_wear_area_mm2"] == pytest.approx(0.25 * lab["low_wear_area_mm2"],
+                                                       rel=1e-9)
+    assert field["tgamma_N"] == lab["tgamma_N"]
+
+
+def test_a_rail_wet_every_day_wears_as_a_wet_rail():
+    base = dict(vehicle="commuter", radius_m=1200.0, cant_mm=80.0, speed_kmh=100.0)
+    always_wet = replace(DamageParameters(), wet_share=1.0)
+    dry = simulate(Scenario(**base, lubrication="dry"), always_wet).to_dict()
+    wet = simulate(Scenario(**base, lubrication="wet")).to_dict()
+    assert dry["wear_area_mm2"] == pytest.approx(wet["wear_area_mm2"], rel=1e-12)
+
+
+@pytest.mark.parametrize("fields, message", [
+    ({"field_wear_factor": 0.0}, "field_wear_factor"),
+    ({"seizure_slip_m_per_s": -0.1}, "seizure_slip_m_per_s"),
+    ({"wet_share": 1.5}, "wet_share"),
+])
+def test_field_parameters_are_range_checked(fields, message):
+    with pytest.raises(ValueError, match=message):
+        DamageParameters(**fields)
+
+
+# --- rail profile evolution --------------------------------------------------------------
+
+
+#: Passenger traffic in a wide curve: about 0.4 mm/MGT at the deepest with the field set.
+WIDE_CURVE = dict(vehicle="passenger", radius_m=2500.0, cant_mm=80.0, speed_kmh=160.0)
+
+
+@pytest.fixture(scope="module")
+def wide_curve_evolution():
+    return evolve(Scenario(**WIDE_CURVE), 0.6, DamageParameters.field(), max_steps=3)
+
+
+def test_evolution_runs_the_traffic_in_steps(wide_curve_evolution):
+    steps = wide_curve_evolution.steps
+    assert steps["MGT_end"].iloc[-1] == pytest.approx(0.6)
+    assert np.all(np.diff(steps["MGT_end"]) > 0) and steps["converged"].all()
+    assert len(wide_curve_evolution.profiles) == len(steps) + 1
+    assert np.all(np.diff(steps["worn_area_mm2"]) > 0)
+    frame = wide_curve_evolution.profile_frame()
+    assert set(frame["rail"]) == {"high", "low"} and frame["MGT"].nunique() == len(steps) + 1
+
+
+def test_evolution_removes_the_worn_area_the_rates_predict(wide_curve_evolution):
+    steps = wide_curve_evolution.steps
+    # The area removed from the profile equals the simulated worn area per MGT
+    # times the traffic of each step (area is conserved by the smoothing and
+    # the removal); the deposit on the 0.5 mm grid costs a few per cent.
+    predicted = float(np.sum(steps["wear_area_mm2_per_MGT"]
+                             * (steps["MGT_end"] - steps["MGT_start"])))
+    assert steps["worn_area_mm2"].iloc[-1] == pytest.approx(predicted, rel=0.05)
+    low = float(np.sum(steps["low_wear_area_mm2_per_MGT"]
+                       * (steps["MGT_end"] - steps["MGT_start"])))
+    assert steps["low_worn_area_mm2"].iloc[-1] == pytest.approx(low, rel=0.05)
+
+
+def test_evolved_rails_change_the_contact(wide_curve_evolution):
+    scenario = Scenario(**WIDE_CURVE)
+    _, high, low = wide_curve_evolution.profiles[-1]
+    new = simulate(scenario).to_dict()
+    worn = simulate(scenario, rails=(high, low)).to_dict()
+    assert worn["wear_area_mm2"] != new["wear_area_mm2"]
+    assert math.isfinite(worn["wear_area_mm2"])
+
+
+@pytest.mark.parametrize("mgt, options, message", [
+    (0.0, {}, "evolve: mgt must lie in (0, 1000] MGT, got 0.0"),
+    (5.0, {"max_step_depth_mm": 2.0}, "evolve: max_step_depth_mm must lie in (0, 1] mm, got 2.0"),
+    (5.0, {"max_steps": 0}, "evolve: max_steps must be a whole number >= 1, got 0"),
+    (3.0, {"max_steps": 1}, "evolve: step 1 would wear"),
+])
+def test_bad_evolution_input_is_one_line(mgt, options, message):
+    with pytest.raises(ValueError) as error:
+        evolve(Scenario(vehicle="freight", radius_m=600.0, cant_mm=100.0), mgt, **options)
+    assert str(error.value).startswith(message) and "\n" not in str(error.value)
