@@ -14,10 +14,16 @@ T-gamma sums a wheel's contact patches, FI_surf is their maximum.  The wear
 depth and the crack growth per axle passage are accumulated across the
 rail head on the :data:`RAIL_GRID_MM` grid of the rail profile's lateral
 coordinate; ``wear_depth_max_mm`` is the deepest wear.  The rail's crack
-growth and natural wear are read at one place, ``critical_y_mm``: where
-cracks (the fatigue model with the energy index) grow fastest, so the
-magic wear rate and the artificial removal compare the growth and the
-wear of the same cracks; where no crack grows, at the deepest wear.  Worn
+growth is the fastest across the head (the fatigue model with the energy
+index), and the natural wear that truncates it is the wear depth averaged
+across the head with the crack growth as the weight: the wear that the
+growing cracks see, so that the magic wear rate and the artificial removal
+compare the growth and the wear of the same cracks.  ``critical_y_mm`` is
+the growth-weighted mean position of the cracks.  Reading the wear at the
+single fastest-growing point instead makes the natural wear jump where two
+contact bands grow cracks alike (x1.7 between neighbours of a 2 % radius
+sweep, x1.04 to x1.4 with the weighting; ``benchmarks/bench_realism.py``).
+Where no crack grows, the natural wear is the deepest wear.  Worn
 area and damage index are expectations over every patch.  Per-MGT rates
 are for traffic of this vehicle alone (:func:`highfi.damage.traffic_rates`).
 """
@@ -88,15 +94,15 @@ def patch_damage(scenario, point, geometry_point, params: DamageParameters,
     Returns
     -------
     dict
-        T-gamma [N], FI_surf, WLRM damage, worn area [mm^2] and the wear
-        depth per strip [mm] at the strips' positions on the rail profile
-        [mm], crack depth growth [mm], the patch's centre, contact angle,
-        load, peak pressure [MPa] and lateral width [mm].
+        T-gamma [N], FI_surf, WLRM damage, worn area [mm^2], the wear depth
+        per strip [mm] at the strips' positions on the rail profile [mm],
+        each strip's load over the most loaded strip's, crack depth growth
+        [mm] and the contact angle [rad].
     """
     f = dict(zip(POINT_FIELDS, point))
-    patch, shape = contact_patch(geometry_point, f["normal_force_N"], f["mu"], f["xi"], f["eta"],
-                                 f["phi_per_m"], normal=scenario.normal, bound="elliptic",
-                                 tangential=scenario.tangential)
+    patch, _ = contact_patch(geometry_point, f["normal_force_N"], f["mu"], f["xi"], f["eta"],
+                             f["phi_per_m"], normal=scenario.normal, bound="elliptic",
+                             tangential=scenario.tangential)
     tgamma = patch_tgamma(patch)
     # Lubrication scales every wear coefficient of the map alike.
     wear = archard_wear(patch, scenario.speed_m_per_s, hardness_pa(scenario.hardness_HB), "dry",
@@ -116,11 +122,7 @@ def patch_damage(scenario, point, geometry_point, params: DamageParameters,
         # Each strip's share of the patch's most loaded strip [-].
         "load_share": _strip_load_share(patch),
         "crack_depth_mm": float(crack_depth_mm(crack_length, params=params)),
-        "centre_y_mm": f["rail_contact_y_mm"],
         "contact_angle_rad": f["contact_angle_rad"],
-        "normal_force_N": f["normal_force_N"],
-        "p0_MPa": shape["p0_MPa"],
-        "patch_width_mm": shape["patch_width_mm"],
     }
 
 
@@ -134,7 +136,8 @@ class RailDamage:
     per-strip wear depth at its strips' positions, and its crack growth
     across its strips in proportion to each strip's load over the most
     loaded one's (a crack grows only in passages that load it, and most
-    under the patch's centre).  Worn area and damage index are location-free expectations.
+    under the patch's centre).  Worn area and damage index are expectations
+    wherever they land.
     """
 
     def __init__(self):
@@ -154,11 +157,24 @@ class RailDamage:
         self.wear_area_mm2 += weight * patch["wear_area_mm2"]
         self.damage_index += weight * patch["di"]
 
-    def critical_index(self) -> int:
-        """Grid index where cracks grow fastest; the deepest wear where none grows."""
-        if self.crack_growth_mm.max() <= 0.0:
-            return int(np.argmax(self.depth_mm))
-        return int(np.argmax(self.crack_growth_mm))
+    def crack_site(self) -> tuple[float, float, float]:
+        """Where the cracks grow, their growth and the wear depth they see, per passage.
+
+        Returns
+        -------
+        (y_mm, crack_growth_mm, wear_depth_mm) : tuple of float
+            The fastest crack growth across the head; the wear depth
+            averaged over the head with the crack growth as the weight (the
+            wear the growing cracks see), and the growth-weighted mean
+            position.  Where no crack grows: the deepest wear and its place.
+        """
+        growth, depth = self.crack_growth_mm, self.depth_mm
+        total = float(growth.sum())
+        if total <= 0.0:
+            k = int(np.argmax(depth))
+            return float(RAIL_GRID_MM[k]), 0.0, float(depth[k])
+        return (float(np.dot(growth, RAIL_GRID_MM) / total), float(growth.max()),
+                float(np.dot(growth, depth) / total))
 
     def results(self, scenario, prefix: str) -> dict:
         """Per-axle-passage and per-MGT results (see the module notes).
@@ -169,11 +185,9 @@ class RailDamage:
         prefix : str
             Prefix of the result names (``""`` for the high rail, ``"low_"``).
         """
-        k = self.critical_index()
-        passage = PassageDamage(wear_depth_mm=float(self.depth_mm[k]),
-                                wear_area_mm2=self.wear_area_mm2,
-                                crack_depth_growth_mm=float(self.crack_growth_mm[k]),
-                                damage_index=self.damage_index)
+        site_y, growth, wear = self.crack_site()
+        passage = PassageDamage(wear_depth_mm=wear, wear_area_mm2=self.wear_area_mm2,
+                                crack_depth_growth_mm=growth, damage_index=self.damage_index)
         rates = traffic_rates({scenario.vehicle: passage},
                               [(scenario.vehicle, 1.0, scenario.axle_load_kN / GRAVITY_M_PER_S2)])
         return {
@@ -187,7 +201,7 @@ class RailDamage:
             f"{prefix}wear_area_mm2_per_MGT": rates.wear_area_mm2_per_MGT,
             f"{prefix}di_per_MGT": rates.di_per_MGT,
             f"{prefix}MGT_to_initiation": rates.MGT_to_initiation,
-            f"{prefix}critical_y_mm": float(RAIL_GRID_MM[k]),
+            f"{prefix}critical_y_mm": site_y,
         }
 
 

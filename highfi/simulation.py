@@ -1,13 +1,17 @@
-"""One scenario end to end: curving equilibrium, contact patches, damage, rates.
+"""One scenario end to end: curving equilibria, contact scatter, patches, damage, rates.
 
 :func:`simulate` takes a :class:`~highfi.scenario.Scenario` in practical
-units, takes the contact-geometry table of its profiles
-(:mod:`highfi.scenario_geometry`), solves the bogie's quasi-static curving
-(:mod:`highfi.curving`, parameters from :mod:`highfi.curving_inputs`),
-recomputes every loaded contact patch and applies the damage models
-(:mod:`highfi.rail_damage`), and returns the results for the high (outer)
-and the low (inner) rail.  :func:`simulate_batch` does the same for each row
-of a DataFrame.
+units and, for each wheel state of its population
+(:mod:`highfi.wheel_population`), takes the contact-geometry table of the
+profiles (:mod:`highfi.scenario_geometry`), solves the bogie's quasi-static
+curving (:mod:`highfi.curving`, parameters from
+:mod:`highfi.curving_inputs`), moves the wheelsets to each offset of the
+contact scatter (:mod:`highfi.scatter`, :mod:`highfi.curving.offsets`),
+recomputes every loaded contact patch there and applies the damage models
+(:mod:`highfi.rail_damage`), weighted by the probability of the wheel
+state and the offset.  It returns the results for the high (outer) and the
+low (inner) rail.  :func:`simulate_batch` does the same for each row of a
+DataFrame.
 
 Each loaded patch is recomputed at the converged state on a 40 x 40 grid with
 the semi-elliptic (Hertzian) pressure, so that the wear map's pressure
@@ -21,8 +25,12 @@ Results
 -------
 Wheelset results (``tgamma_N``, ``fi_surf``, ``angle_of_attack_mrad``,
 ``lateral_shift_mm``, ``flange_contact``) are the leading wheelset's, with
-``trailing_`` versions; ``low_`` names are the low rail's.  ``y_over_q`` is
-the leading high-rail wheel's lateral over vertical force.  The rail
+``trailing_`` versions; ``low_`` names are the low rail's.  T-gamma, FI_surf
+and ``y_over_q`` (the leading high-rail wheel's lateral over vertical force)
+are expectations over the wheel states and offsets, ``y_over_q_max`` the
+largest of them; angle of attack and lateral shift are the equilibria's,
+weighted by the wheel states; ``flange_contact`` is true when the flange
+carries in at least half the passages (``flange_contact_share``).  The rail
 results and their reductions are described in :mod:`highfi.rail_damage`.
 """
 

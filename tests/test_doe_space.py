@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from highfi.doe import SpecError, load_space, parse_space
+from highfi.doe import SpecError, load_space, parse_space, sample
 from highfi.doe.space import Choice, Fixed, Range
 
 from doe_spec_blocks import CURVE_PARAMETERS
@@ -165,3 +165,17 @@ def test_load_space_names_the_file(tmp_path):
         load_space(path)
     with pytest.raises(OSError):
         load_space(tmp_path / "missing.toml")
+
+
+def test_a_spec_may_sample_the_contact_scatter_and_the_track_class():
+    space = parse_space(BASE + '\n[parameters.lateral_sigma_mm]\nlow = 0.0\nhigh = 5.0\n'
+                               'unit = "mm"\n\n[parameters.track_quality]\n'
+                               'values = ["QN1", "QN2"]\n')
+    assert space.parameters["lateral_sigma_mm"] == Range("lateral_sigma_mm", 0.0, 5.0,
+                                                         "linear", "mm")
+    frame = sample(space, 40, 3)
+    assert frame["lateral_sigma_mm"].between(0.0, 5.0).all()
+    assert set(frame["track_quality"]) == {"QN1", "QN2"}
+    with pytest.raises(SpecError, match=r"lateral_sigma_mm.*\[0, 10\] mm"):
+        parse_space(BASE + '\n[parameters.lateral_sigma_mm]\nlow = 0.0\nhigh = 12.0\n'
+                           'unit = "mm"\n')

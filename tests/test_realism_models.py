@@ -85,27 +85,42 @@ def _patch(centre_mm, depth_mm, crack_mm, area=1.0):
             "crack_depth_mm": crack_mm, "wear_area_mm2": area, "di": 1e-6}
 
 
-def test_crack_growth_and_the_wear_that_truncates_it_are_read_at_one_place():
+def test_crack_growth_and_the_wear_that_truncates_it_are_read_at_the_cracks():
     damage = RailDamage()
     damage.add(_patch(-30.0, 1e-6, 4e-6), 0.5)   # gauge corner: cracks grow
     damage.add(_patch(0.0, 5e-6, 0.0), 0.5)      # crown: wears, no cracks
-    k = damage.critical_index()
-    assert RAIL_GRID_MM[k] == -30.0
-    assert damage.crack_growth_mm[k] == pytest.approx(2e-6)
-    assert damage.depth_mm[k] == pytest.approx(0.5e-6)
+    y, growth, wear = damage.crack_site()
+    # The cracks sit under the gauge-corner band only: their growth is the
+    # band's peak, and the wear they see is the band's own, weighted as the
+    # growth (the crown's wear does not truncate them).
+    assert y == pytest.approx(-30.0)
+    assert growth == pytest.approx(2e-6)
+    shape = np.clip(1.0 - ((RAIL_GRID_MM + 30.0) / 2.0) ** 2, 0.0, None)
+    assert wear == pytest.approx(0.5e-6 * np.sum(shape ** 2) / np.sum(shape))
     assert damage.wear_area_mm2 == pytest.approx(1.0) and damage.damage_index == pytest.approx(1e-6)
     results = damage.results(Scenario(vehicle="freight"), "")
     passages = 1e6 / (Scenario(vehicle="freight").axle_load_kN / 9.81)
-    assert results["critical_y_mm"] == -30.0
+    assert results["critical_y_mm"] == pytest.approx(-30.0)
     assert results["crack_growth_mm_per_MGT"] == pytest.approx(2e-6 * passages)
-    assert results["natural_wear_mm_per_MGT"] == pytest.approx(0.5e-6 * passages)
+    assert results["natural_wear_mm_per_MGT"] == pytest.approx(wear * passages)
     assert results["wear_depth_max_mm"] == pytest.approx(2.5e-6)
+
+
+def test_two_crack_bands_weigh_their_wear_by_their_growth():
+    damage = RailDamage()
+    damage.add(_patch(-30.0, 1e-6, 3e-6), 0.5)
+    damage.add(_patch(10.0, 4e-6, 1e-6), 0.5)
+    y, growth, wear = damage.crack_site()
+    assert growth == pytest.approx(1.5e-6)
+    assert y == pytest.approx((3 * -30.0 + 1 * 10.0) / 4)
+    assert 0.5e-6 * 0.5 < wear < 2e-6  # between the two bands' own wear, nearer the first
 
 
 def test_without_crack_growth_the_deepest_wear_is_read():
     damage = RailDamage()
     damage.add(_patch(10.0, 3e-6, 0.0), 1.0)
-    assert RAIL_GRID_MM[damage.critical_index()] == 10.0
+    y, growth, wear = damage.crack_site()
+    assert (y, growth, wear) == (10.0, 0.0, pytest.approx(3e-6))
 
 
 # --- the field-calibrated wear set ---------------------------------------------------------------
@@ -137,7 +152,6 @@ def test_field_set_on_a_crown_contact_is_a_quarter_of_the_laboratory_wear():
     scenario = Scenario(vehicle="passenger", radius_m=3000.0, cant_mm=40.0, speed_kmh=120.0)
     lab = simulate(scenario, DamageParameters.laboratory()).to_dict()
     field = simulate(scenario, DamageParameters.field()).to_dict()
-    assert lab["p0_MPa"] if "p0_MPa" in lab else True
     assert field["low_wear_area_mm2"] == pytest.approx(0.25 * lab["low_wear_area_mm2"],
                                                        rel=1e-9)
     assert field["tgamma_N"] == lab["tgamma_N"]

@@ -128,7 +128,7 @@ def smoothed_wear_depth(y_mm, depth_mm, length_mm: float,
         or, for ``kernel="gaussian"``, ``sqrt(12)`` standard deviations (the
         Gaussian with the moving average's variance, ``length_mm**2 / 12``).
         The KTH method smooths the accumulated wear before each update
-        [1]_, [2]_; a length of the order of the contact patch's width (a
+        (see the module's references); a length of the order of the contact patch's width (a
         few mm) removes the scatter of the discrete contact positions
         without flattening the worn shape.  0 returns the depth unchanged.
     kernel : {"moving_average", "gaussian"}
@@ -152,15 +152,6 @@ def smoothed_wear_depth(y_mm, depth_mm, length_mm: float,
     -----
     The cost is ``O(n**2)`` (built in blocks of columns): fine for the
     simulator's 241-point :data:`highfi.rail_damage.RAIL_GRID_MM`.
-
-    References
-    ----------
-    .. [1] T. Jendel, "Prediction of wheel profile wear: comparisons with
-       field measurements", Wear 253 (2002) 89-99,
-       doi:10.1016/S0043-1648(02)00087-X.
-    .. [2] R. Enblom, M. Berg, "Proposed procedure and trial simulation of
-       rail profile evolution due to uniform wear", Proc. IMechE Part F 222
-       (2008) 15-25.
 
     Examples
     --------
@@ -383,15 +374,6 @@ def remove_wear(rail: Profile, y_mm, depth_mm, *, step_mm: float | None = None,
     and the material under it is not removed.  The rail head's running
     surface is convex.  Parts of the rail hidden from above (undercuts,
     folds of a measured profile) are dropped by the facing surface.
-
-    References
-    ----------
-    .. [1] T. Jendel, "Prediction of wheel profile wear: comparisons with
-       field measurements", Wear 253 (2002) 89-99,
-       doi:10.1016/S0043-1648(02)00087-X.
-    .. [2] R. Enblom, M. Berg, "Proposed procedure and trial simulation of
-       rail profile evolution due to uniform wear", Proc. IMechE Part F 222
-       (2008) 15-25.
 
     Examples
     --------
