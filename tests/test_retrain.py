@@ -290,7 +290,21 @@ def test_refit_simulates_near_the_curves_and_promotes_a_closer_surrogate(
     assert calibration.value("wear_scale") == pytest.approx(1.3, rel=0.05)
 
 
-def test_refit_never_promotes_a_worse_candidate(tmp_path, global_surrogate, refit_measurements):
+def test_refit_never_promotes_a_worse_candidate(tmp_path, global_surrogate, refit_measurements,
+                                                 monkeypatch):
+    from planner.retrain import refit as refit_module
+
+    fit = refit_module.refit_surrogate
+
+    def scrambled(surrogate, rows):
+        # A refit on rows whose targets were shuffled: a candidate that is worse by construction.
+        targets = [o["name"] for o in surrogate.card_["outputs"]]
+        order = np.random.default_rng(0).permutation(len(rows))
+        rows = rows.copy()
+        rows[targets] = rows[targets].to_numpy()[order]
+        return fit(surrogate, rows)
+
+    monkeypatch.setattr(refit_module, "refit_surrogate", scrambled)
     ingest(refit_measurements, tmp_path / "m.sqlite")
     outcome = run_retrain(options(tmp_path, global_surrogate, refit=True, refit_scenarios=2,
                                   workers=1), echo=lambda line: None)

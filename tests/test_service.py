@@ -167,7 +167,7 @@ def test_model_card_and_health(client, model, network):
     health = client.get("/health").json()
     assert health["status"] == "ok"
     assert health["model_kind"] == model.card_["kind"]
-    assert health["model_version"] == model.card_["version"]
+    assert health["model_version"] == model.card_.get("version")  # None outside a store
     assert health["curves_loaded"] == network.curve_id.nunique()
     assert health["curve_rails_loaded"] == len(network)
     assert health["uptime_s"] >= 0
