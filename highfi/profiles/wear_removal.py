@@ -182,7 +182,8 @@ def smoothed_wear_depth(y_mm, depth_mm, length_mm: float,
     spread = np.zeros_like(y)
     for start in range(0, y.size, _SMOOTHING_BLOCK):
         source = slice(start, start + _SMOOTHING_BLOCK)
-        x = (edges[:, None] - y[None, source]) / length_mm
+        with np.errstate(over="ignore"):  # a length of 1e-300 mm: every x is +-inf, clipped
+            x = (edges[:, None] - y[None, source]) / length_mm
         if kernel == "moving_average":
             cdf = np.clip(x + 0.5, 0.0, 1.0)
         else:
