@@ -1,7 +1,9 @@
 """highfi: the high-fidelity wheel-rail contact, wear and fatigue simulator.
 
 The model chain: profiles -> contact
-geometry -> Hertz ellipse -> FASTSIM tangential contact -> damage models.
+geometry -> Hertz ellipse -> FASTSIM tangential contact -> quasi-static
+curving per wheel state and offset of the contact scatter -> damage models;
+:func:`evolve` wears the rail profiles under a scenario's traffic.
 Everything inside this package is in SI units (m, N, Pa, s, rad); profile
 coordinates are in mm, as in the files they come from.
 """

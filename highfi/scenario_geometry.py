@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-from highfi.constants import RAIL_INCLINATION_RAD
+from highfi.constants import RAIL_INCLINATION_RAD, TRACK_GAUGE_MM
 from highfi.geometry import ContactGeometry, blend_geometries, contact_geometry, prepared_profile
 from highfi.profiles import Profile, profile_from_spec, with_flange_thickness
 from highfi.wheel_population import WheelState
@@ -47,10 +47,18 @@ def _geometry_at_level(wheel_spec: str, flange_thickness_mm: float | None, rail_
 @lru_cache(maxsize=16)
 def _geometry_on_rails(wheel_spec: str, flange_thickness_mm: float | None, high: Profile,
                        low: Profile, wheel_radius_m: float):
-    """Contact table on a given (high, low) pair of prepared rails (cached per profile object)."""
+    """Contact table on a given (high, low) pair of prepared rails (cached per profile object).
+
+    Gauge-face wear moves a rail's gauge point towards the field side
+    (``metadata["gauge_point_shift_mm"]``, :func:`highfi.profiles.remove_wear`);
+    the gauge widens by both rails' shifts, so that the worn rails stay where
+    they are fastened instead of being moved back to the nominal gauge.
+    """
+    widening = sum(rail.metadata.get("gauge_point_shift_mm", 0.0) for rail in (high, low))
     return contact_geometry(_prepared_wheel(wheel_spec, flange_thickness_mm), (high, low),
                             wheel_radius_m=wheel_radius_m,
-                            rail_inclination_rad=RAIL_INCLINATION_RAD)
+                            rail_inclination_rad=RAIL_INCLINATION_RAD,
+                            gauge_mm=TRACK_GAUGE_MM + widening)
 
 
 @lru_cache(maxsize=16)

@@ -229,3 +229,27 @@ def test_bad_evolution_input_is_one_line(mgt, options, message):
     with pytest.raises(ValueError) as error:
         evolve(Scenario(vehicle="freight", radius_m=600.0, cant_mm=100.0), mgt, **options)
     assert str(error.value).startswith(message) and "\n" not in str(error.value)
+
+
+def test_gauge_face_wear_widens_the_flangeway_of_the_worn_rails():
+    from highfi.assumptions import ModelAssumptions
+    from highfi.curving.offsets import flange_limits_mm
+    from highfi.profiles import remove_wear, smoothed_wear_depth
+    from highfi.scenario_geometry import prepared_rail, scenario_geometry
+
+    new = prepared_rail("UIC60")
+    # 1 mm off the gauge corner and face (rail y below -30 mm), none on the crown.
+    depth = smoothed_wear_depth(RAIL_GRID_MM, np.where(RAIL_GRID_MM < -30.0, 1.0, 0.0), 10.0)
+    worn = remove_wear(new, RAIL_GRID_MM, depth)
+    shift = worn.metadata["gauge_point_shift_mm"]
+    assert 0.5 < shift < 1.1  # about the depth: the gauge face is near vertical
+    scenario = Scenario()
+    angle = ModelAssumptions().flange_angle_rad
+    low_new, high_new = flange_limits_mm(scenario_geometry(scenario, 0.46, rails=(new, new)),
+                                         angle)
+    low_worn, high_worn = flange_limits_mm(scenario_geometry(scenario, 0.46,
+                                                             rails=(worn, worn)), angle)
+    # The rails stay where they are fastened: each flange meets its rail later by the
+    # side wear (within the 0.1 mm step of the table).
+    assert high_worn - high_new == pytest.approx(shift, abs=0.15)
+    assert low_new - low_worn == pytest.approx(shift, abs=0.15)

@@ -2,7 +2,9 @@
 
 :mod:`highfi.curving.model` holds the physics (frames, unknowns, equations,
 the compiled contact kernels and residual, the named parameters);
-:mod:`highfi.curving.solver` the equilibrium solver around it.
+:mod:`highfi.curving.solver` the equilibrium solver around it;
+:mod:`highfi.curving.offsets` the bogie's states at a lateral offset from
+its equilibrium (the contact scatter).
 """
 
 from highfi.curving.model import (GAUGE_BAND_RAD, POINT_FIELDS, STATE_FIELDS, ContactWork,
