@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from highfi import Scenario, simulate
 from highfi.curving import contact_work, geometry_table, solve_curving
-from highfi.curving.offsets import OFFSET_TOLERANCE, _carrying_angle, flange_limits_mm, offset_state
+from highfi.curving.offsets import (OFFSET_TOLERANCE, _carrying_angles, flange_limits_mm,
+                                    offset_state)
 from highfi.curving.model import residual
 from highfi.curving_inputs import scenario_curving_parameters
 from highfi.assumptions import ModelAssumptions
@@ -81,10 +82,13 @@ def test_flange_limits_are_the_last_shifts_before_the_flange_carries(new_profile
     # symmetric: the same flangeway clearance each way.
     assert low == -high and 5.5 < high < 7.0
     shifts = table.shifts_mm
+    left, right = _carrying_angles(table.values, 0), _carrying_angles(table.values, 1)
     k = int(np.argmin(np.abs(shifts - high)))
-    assert _carrying_angle(table.values, k, 0) < 0.6 <= _carrying_angle(table.values, k + 1, 0)
+    assert np.all(left[(shifts >= 0) & (shifts <= high)] < 0.6)
+    assert np.all(right[(shifts <= 0) & (shifts >= low)] < 0.6)
+    assert left[k] < 0.6 <= left[k + 1]
     k = int(np.argmin(np.abs(shifts - low)))
-    assert _carrying_angle(table.values, k, 1) < 0.6 <= _carrying_angle(table.values, k - 1, 1)
+    assert right[k] < 0.6 <= right[k - 1]
 
 
 @pytest.fixture(scope="module")

@@ -43,11 +43,11 @@ _MAX_STEPS = np.array([4e-3, 3e-3, 4e-3, 3e-3])
 _ITERATIONS = 30
 
 
-def _carrying_angle(values, k, side):
-    """Contact angle [rad] of the side's carrying (smallest-gap) point at table row ``k``."""
-    present = values[k, side, :, _PRESENT] > 0.0
-    gaps = np.where(present, values[k, side, :, _GAP], np.inf)
-    return values[k, side, int(np.argmin(gaps)), _ANGLE]
+def _carrying_angles(values, side):
+    """Contact angle [rad] of the side's carrying (smallest-gap) point at every table row."""
+    gaps = np.where(values[:, side, :, _PRESENT] > 0.0, values[:, side, :, _GAP], np.inf)
+    carrying = np.argmin(gaps, axis=1)
+    return values[np.arange(values.shape[0]), side, carrying, _ANGLE]
 
 
 def flange_limits_mm(geometry, flange_angle_rad: float) -> tuple[float, float]:
@@ -81,12 +81,14 @@ def flange_limits_mm(geometry, flange_angle_rad: float) -> tuple[float, float]:
     (-6.2, 6.2)
     """
     shifts = geometry.shifts_mm
-    values = geometry.values
     zero = int(np.searchsorted(shifts, 0.0))
-    high = next((float(shifts[k - 1]) for k in range(zero + 1, shifts.size)
-                 if _carrying_angle(values, k, 0) >= flange_angle_rad), float(shifts[-1]))
-    low = next((float(shifts[k + 1]) for k in range(min(zero, shifts.size - 1) - 1, -1, -1)
-                if _carrying_angle(values, k, 1) >= flange_angle_rad), float(shifts[0]))
+    # The first row on each side of zero whose carrying contact is on the flange.
+    flange_high = np.nonzero(_carrying_angles(geometry.values, 0)[zero + 1:]
+                             >= flange_angle_rad)[0]
+    flange_low = np.nonzero(_carrying_angles(geometry.values, 1)[:zero][::-1]
+                            >= flange_angle_rad)[0]
+    high = float(shifts[zero + flange_high[0]]) if flange_high.size else float(shifts[-1])
+    low = float(shifts[zero - flange_low[0]]) if flange_low.size else float(shifts[0])
     return low, high
 
 

@@ -87,7 +87,7 @@ def choice(func: str, name: str, value, allowed) -> str:
 
 def as_output(result: np.ndarray, *inputs):
     """A Python float when every input was a scalar, else the array."""
-    if all(np.ndim(x) == 0 for x in inputs):
+    if all(isinstance(x, (float, int)) or np.ndim(x) == 0 for x in inputs):
         return float(result)
     return result
 
