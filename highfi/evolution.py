@@ -97,7 +97,7 @@ def _check(scenario, mgt, max_step_depth_mm, max_steps):
 def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = None,
            assumptions: ModelAssumptions | None = None,
            max_step_depth_mm: float = MAX_STEP_DEPTH_MM, smoothing_mm: float = SMOOTHING_MM,
-           max_steps: int = 50) -> Evolution:
+           max_steps: int = 50, on_step=None) -> Evolution:
     """Wear the scenario's rails under ``mgt`` of its own traffic, step by step.
 
     Parameters
@@ -119,6 +119,9 @@ def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = Non
         ``mgt / max_steps`` MGT, so its deepest wear may exceed
         ``max_step_depth_mm``, up to :data:`MAX_WEAR_PER_STEP_MM` (a
         ``ValueError`` beyond).
+    on_step : callable, optional
+        Called after each step with the step's row of :attr:`Evolution.steps`
+        (a dict), to report progress.
 
     Returns
     -------
@@ -171,4 +174,6 @@ def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = Non
         done += step
         profiles.append((done, high, low))
         rows.append(row)
+        if on_step is not None:
+            on_step(row)
     return Evolution(steps=pd.DataFrame.from_records(rows), profiles=profiles)

@@ -21,16 +21,16 @@ SHORT = ["--mgt", "0.1", "--max-steps", "2"]
 
 @pytest.fixture(scope="module")
 def evolved(tmp_path_factory):
-    """One short evolve run: its folder, exit status and printed summary."""
+    """One short evolve run: its folder, exit status, printed summary and progress lines."""
     out = tmp_path_factory.mktemp("evolve") / "run"
-    summary = io.StringIO()
-    with contextlib.redirect_stdout(summary):
+    summary, progress = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(summary), contextlib.redirect_stderr(progress):
         status = main(["evolve", *SHORT, "--out", str(out)])
-    return out, status, summary.getvalue()
+    return out, status, summary.getvalue(), progress.getvalue()
 
 
 def test_evolve_writes_steps_profiles_and_figure(evolved):
-    out, status, summary = evolved
+    out, status, summary, progress = evolved
     assert status == 0
     steps = pd.read_csv(out / "steps.csv")
     assert len(steps) == 2
@@ -56,6 +56,9 @@ def test_evolve_writes_steps_profiles_and_figure(evolved):
     assert "2 steps" in summary and "0.1 MGT run" in summary
     assert "every step converged" in summary and "worn area" in summary
     assert "deepest wear" in summary and "crack growth" in summary
+    # One progress line per step on stderr, the traffic run so far.
+    lines = progress.splitlines()
+    assert len(lines) == 2 and lines[-1].strip().startswith("0.1 of 0.1 MGT")
 
 
 def test_evolve_defaults_follow_the_library():

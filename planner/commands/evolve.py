@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import math
 import os
+import sys
+from functools import partial
 from pathlib import Path
 
 from planner.commands.simulate import (add_scenario_options, damage_parameters_from_args,
@@ -82,7 +84,8 @@ def run(args) -> int:
         raise ValueError(f"--smoothing-mm must be finite and >= 0 mm, got {smoothing!r}")
     _check_out(args.out)
     evolution = evolve(scenario, args.mgt, params, max_step_depth_mm=depth,
-                       smoothing_mm=smoothing, max_steps=args.max_steps)
+                       smoothing_mm=smoothing, max_steps=args.max_steps,
+                       on_step=partial(_report_step, args.mgt))
     steps = evolution.steps
     try:
         args.out.mkdir(parents=True, exist_ok=True)
@@ -94,6 +97,13 @@ def run(args) -> int:
     (args.out / FIGURE_FILE).write_bytes(_figure_png(evolution, scenario, args.mgt))
     _print_summary(evolution, scenario, args, depth)
     return 0 if bool(steps["converged"].all()) else 1
+
+
+def _report_step(mgt: float, row: dict) -> None:
+    """One progress line on stderr per traffic step."""
+    deepest = max(row["wear_depth_rate_max_mm_per_MGT"], row["low_wear_depth_rate_max_mm_per_MGT"])
+    print(f"  {row['MGT_end']:.4g} of {mgt:g} MGT; deepest wear rate {deepest:.3g} mm/MGT"
+          f"{'' if row['converged'] else '; NOT CONVERGED'}", file=sys.stderr, flush=True)
 
 
 def _check_out(out: Path) -> None:
