@@ -178,8 +178,9 @@ class ScenarioResult:
     node_records : list of dict
         Per wheel state and offset of the contact scatter: the wheel's label,
         ``offset_mm``, ``weight`` (probability), the leading wheelset's
-        ``shift_mm``, whether the wheelsets' torque balance was found and the
-        wheel results (T-gamma, FI_surf, flange contact, Y/Q).
+        ``shift_mm``, whether the offset state's yaw and torque balances were
+        found (``converged``, ``residual``) and the wheel results (T-gamma,
+        FI_surf, flange contact, Y/Q).
     wear_depth_mm : dict
         ``"high"`` and ``"low"``: the expected wear depth per axle passage
         across the rail head [mm] on :data:`highfi.rail_damage.RAIL_GRID_MM`.
