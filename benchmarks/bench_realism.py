@@ -5,15 +5,15 @@ Jendel's laboratory map: the shipped default) and for the realism
 configuration (QN1 contact scatter, the vehicle preset's wheel population,
 ``DamageParameters.field()``), measured in the same run on one core:
 
-1. the field envelope of issue 15 (``shared/docs/realism.md``): high- and
+1. the field envelope (``shared/docs/realism.md``): high- and
    low-rail natural wear [mm/MGT] of passenger, commuter and freight traffic
    at R 300, 600, 1100 and 2500 m (dry R260, cant 80 mm, 70 mm of cant
    deficiency, speed at most 160 km/h), whether crack growth outruns wear,
    and how many of the 24 points lie inside the envelope;
 2. smoothness: over a passenger radius sweep in 2 % steps from R 500 to
    R 1500 m, the largest ratio between neighbouring results of worn area,
-   T-gamma, damage index, natural wear and crack growth (the issue asks for
-   at most 1.3 where the values are not near zero);
+   T-gamma, damage index, natural wear and crack growth (the aim is at
+   most 1.3 where the values are not near zero);
 3. time per scenario: the first call (compilation or cache load, contact
    tables), then the median and 90th percentile over the sweep, and the
    ratio of the realism configuration's median to the default chain's.
@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-#: (radius [m], high-rail band low and high, low-rail limit) [mm/MGT], issue 15's table.
+#: (radius [m], high-rail band low and high, low-rail limit) [mm/MGT], realism.md's table.
 BANDS = ((300, 0.05, 0.5, 0.1), (600, 0.02, 0.2, 0.05), (1100, 0.005, 0.05, 0.03),
          (2500, 0.0, 0.02, 0.02))
 VEHICLES = ("passenger", "commuter", "freight")

@@ -29,7 +29,7 @@ standard deviations of the contact position, and the contact position on a
 new UIC60 crown moves by 1 to 1.5 mm per mm of wheelset shift, which puts
 the wheelset's offset at 3-5 mm; the UIC 518 / EN 14363 classes QN1 and QN2
 differ by about a quarter in the alignment standard deviation that defines
-them.  The time-domain tier (issue "highfi dynamics") is meant to calibrate
+them.  A time-domain tier with track irregularities would calibrate
 these values; until then they are marked as estimates.
 
 Examples
@@ -58,7 +58,7 @@ __all__ = ["TRACK_QUALITY_SIGMA_MM", "lateral_sigma_for", "offset_nodes"]
 
 #: Standard deviation of the lateral offset between wheelset and rail per
 #: track quality class [mm]: magicwear's estimate (see the module notes),
-#: to be calibrated by the time-domain tier.
+#: to be calibrated by a time-domain tier with track irregularities.
 TRACK_QUALITY_SIGMA_MM = dict(zip(TRACK_QUALITY_CLASSES, (0.0, 3.0, 4.0, 5.0)))
 
 

@@ -43,14 +43,15 @@ from __future__ import annotations
 import re
 from typing import NamedTuple
 
+from highfi.profiles.flange import MIN_FLANGE_THICKNESS_MM
 from highfi.vehicle import preset
 
 __all__ = ["WheelState", "DEFAULT_MIXES", "MEASURED_WHEELS", "wheel_states"]
 
 #: The measured wheels a mix may name (shipped profile names).
 MEASURED_WHEELS = ("avg_wheel", "Car7216_0001r", "Car7358_0001r")
-#: Flange thickness of new S1002 [mm] (EN 13715) and EN 15313's thin-flange limit [mm].
-_NEW_FLANGE_MM, _THIN_FLANGE_LIMIT_MM = 32.5, 22.0
+#: Flange thickness of new S1002 [mm] (EN 13715).
+_NEW_FLANGE_MM = 32.5
 _THICKNESS = re.compile(r"^Sd (\d+(?:\.\d+)?) mm$")
 
 #: Default wheel mix per vehicle preset: state label -> share of the axles.
@@ -94,9 +95,9 @@ def _state(label: str, design_profile: str, weight: float) -> WheelState:
         raise ValueError(f"wheel mix: unknown wheel state {label!r}; use 'design', "
                          f"'Sd <thickness> mm' or one of {', '.join(MEASURED_WHEELS)}")
     thickness = float(match.group(1))
-    if not _THIN_FLANGE_LIMIT_MM < thickness <= _NEW_FLANGE_MM:
+    if not MIN_FLANGE_THICKNESS_MM < thickness <= _NEW_FLANGE_MM:
         raise ValueError(f"wheel mix: flange thickness {thickness:g} mm must lie in "
-                         f"({_THIN_FLANGE_LIMIT_MM:g}, {_NEW_FLANGE_MM:g}] mm")
+                         f"({MIN_FLANGE_THICKNESS_MM:g}, {_NEW_FLANGE_MM:g}] mm")
     return WheelState(label, design_profile, thickness, weight)
 
 
