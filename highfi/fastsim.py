@@ -203,7 +203,7 @@ _KERNEL_MATH = {"reassoc", "nsz", "contract"}
 
 @njit(cache=True, fastmath=_KERNEL_MATH)
 def fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound,
-                   x, y, dx, p, px, py, sx, sy):
+                   x, y, dx, p, px, py, sx, sy, store_fields=True):
     """FASTSIM on an elliptic patch, ``(ny, nx)`` grid given by the output arrays.
 
     Parameters
@@ -225,11 +225,15 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound,
         ``(ny, nx)`` fields of :class:`FastsimResult`.
     dx : ndarray, shape (ny,)
         Output: cell length per strip [m].
+    store_fields : bool
+        False: the totals alone, ``x ... sy`` left as they are (only their
+        shape is read), for callers that need the forces only, such as the
+        curving equilibrium (a 20 x 20 call takes about half the time).
 
     Returns
     -------
     (Fx, Fy, Mz) : tuple of float
-        Totals [N, N, N m].
+        Totals [N, N, N m], the same with or without the fields.
 
     References
     ----------
@@ -253,9 +257,10 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound,
     """
     ny = p.shape[1]
     dy = 2.0 * b / ny
-    strip_y = np.empty(ny)
-    half = np.empty(ny)
-    amplitude = np.empty(ny)
+    strips = np.empty((3, ny))
+    strip_y = strips[0]
+    half = strips[1]
+    amplitude = strips[2]
     for j in range(ny):
         yj = -b + (j + 0.5) * dy
         strip_y[j] = yj
@@ -263,12 +268,111 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound,
         # 1 - x^2/a^2 - y^2/b^2 = (half/a)^2 (1 - x^2/half^2)
         amplitude[j] = (half[j] / a) ** 2 if bound == BOUND_PARABOLIC else half[j] / a
     return fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1, L2, L3,
-                                 bound, x, y, dx, p, px, py, sx, sy)
+                                 bound, x, y, dx, p, px, py, sx, sy, store_fields)
+
+
+@njit(cache=True)
+def _step(i):
+    """Step to cell ``i``'s centre and the step's midpoint, in cell lengths from the edge."""
+    return (0.5, 0.25) if i == 0 else (1.0, float(i))
+
+
+@njit(inline="always", fastmath=_KERNEL_MATH)
+def _cell(last_x, last_y, step, slip_x0, slip_y, bound):
+    """One cell of the march: all-stick traction, then scaled back onto the bound.
+
+    The traction grows from its predecessor's (``last_x, last_y``) by the
+    step's rigid slip over the flexibility (``slip_x0, slip_y`` per unit
+    length); a cell above the bound ``mu p`` is scaled back onto it
+    (ratio < 1), a cell in stick keeps its traction (ratio = 1 exactly), so
+    that the loops that call it have no branch and run on the vector units.
+    Returns the traction and the all-stick traction.
+    """
+    stick_x = last_x - step * slip_x0
+    stick_y = last_y - step * slip_y
+    ratio = min(1.0, bound / np.sqrt(max(stick_x * stick_x + stick_y * stick_y, 1e-300)))
+    return stick_x * ratio, stick_y * ratio, stick_x, stick_y
+
+
+@njit(cache=True, fastmath=_KERNEL_MATH)
+def _march(strip_y, half, dx, dy, q, peak, mu, slip_x0, gy0, gxy):
+    """FASTSIM's march for the totals alone (Fx, Fy, Mz); see :func:`_march_fields`."""
+    ny = strip_y.size
+    # The previous cell's traction of every strip (zero ahead of the leading edge).
+    last = np.zeros((2, ny))
+    last_x = last[0]
+    last_y = last[1]
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for i in range(q.size):
+        step_cells, mid_cells = _step(i)
+        centre_cells = i + 0.5
+        qi = q[i]
+        for j in range(ny):
+            dxj = dx[j]
+            hj = half[j]
+            tnx, tny, _, _ = _cell(last_x[j], last_y[j], step_cells * dxj, slip_x0[j],
+                                   gy0 + gxy * (hj - mid_cells * dxj), mu * peak[j] * qi)
+            last_x[j] = tnx
+            last_y[j] = tny
+            fx += tnx * dxj
+            fy += tny * dxj
+            mz += ((hj - centre_cells * dxj) * tny - strip_y[j] * tnx) * dxj
+    return fx * dy, fy * dy, mz * dy
+
+
+@njit(cache=True, fastmath=_KERNEL_MATH)
+def _march_fields(strip_y, half, dx, dy, inv_dx, q, peak, mu, slip_x0, gy0, gxy, L1, L2, x, y, p,
+                  px, py, sx, sy):
+    """FASTSIM's march, writing every cell's fields, and the totals.
+
+    All strips advance together, cell column by cell column from the
+    leading edge (:func:`_cell`); the strips are independent, so that the
+    inner loop over them runs on the processor's vector units.  The local
+    slip is what the bound took off the all-stick traction, over the
+    flexibility and the step: exactly zero in stick.
+    """
+    nx, ny = px.shape
+    last = np.zeros((2, ny))  # the previous cell's traction, zero ahead of the edge
+    last_x = last[0]
+    last_y = last[1]
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for i in range(nx):
+        step_cells, mid_cells = _step(i)
+        inv_step_cells = 1.0 / step_cells
+        centre_cells = i + 0.5
+        qi = q[i]
+        x_i, y_i, p_i, px_i, py_i, sx_i, sy_i = x[i], y[i], p[i], px[i], py[i], sx[i], sy[i]
+        for j in range(ny):
+            dxj = dx[j]
+            hj = half[j]
+            xc = hj - centre_cells * dxj
+            pressure = peak[j] * qi
+            tnx, tny, stick_x, stick_y = _cell(last_x[j], last_y[j], step_cells * dxj,
+                                               slip_x0[j], gy0 + gxy * (hj - mid_cells * dxj),
+                                               mu * pressure)
+            last_x[j] = tnx
+            last_y[j] = tny
+            x_i[j] = xc
+            y_i[j] = strip_y[j]
+            p_i[j] = pressure
+            px_i[j] = tnx
+            py_i[j] = tny
+            inv_step = inv_step_cells * inv_dx[j]
+            sx_i[j] = L1 * (tnx - stick_x) * inv_step
+            sy_i[j] = L2 * (tny - stick_y) * inv_step
+            fx += tnx * dxj
+            fy += tny * dxj
+            mz += (xc * tny - strip_y[j] * tnx) * dxj
+    return fx * dy, fy * dy, mz * dy
 
 
 @njit(cache=True, fastmath=_KERNEL_MATH)
 def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1, L2, L3, bound,
-                          x, y, dx, p, px, py, sx, sy):
+                          x, y, dx, p, px, py, sx, sy, store_fields=True):
     """FASTSIM on a patch of lateral strips of any lengths (elliptic or not).
 
     Strip ``j`` (centre ``strip_y[j]``, width ``dy``) runs from ``x = +half[j]``
@@ -276,7 +380,8 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
     ``amplitude[j] (1 - x^2/half[j]^2)`` (``BOUND_PARABOLIC``) or
     ``amplitude[j] sqrt(1 - x^2/half[j]^2)`` (``BOUND_ELLIPTIC``), scaled so
     that the cells carry exactly ``N``.  Strips of zero length carry nothing.
-    Other parameters and the outputs are those of :func:`fastsim_kernel`.
+    Other parameters (``store_fields`` too) and the outputs are those of
+    :func:`fastsim_kernel`.
 
     References
     ----------
@@ -303,8 +408,12 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
     # Along every strip the cell centres sit at the same fractions of its half
     # length, x_i / half_j = 1 - (2 i + 1) / nx, so the pressure shape is
     # amplitude_j q_i with one q per cell column, and the load of the grid is
-    # sum_j amplitude_j dx_j dy times sum_i q_i.
-    q = np.empty(nx)
+    # sum_j amplitude_j dx_j dy times sum_i q_i.  One block holds q and the
+    # per-strip constants (peak pressure, x part of the rigid slip).
+    work = np.empty((4, max(nx, ny)))
+    q = work[0, :nx]
+    peak = work[1, :ny]
+    slip_x0 = work[2, :ny]
     q_sum = 0.0
     for i in range(nx):
         u = 1.0 - (2.0 * i + 1.0) / nx
@@ -318,70 +427,18 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
     total *= q_sum * dy
     scale = N / total if total > 0.0 else 0.0
     # Rigid slip over flexibility, split into its constant and x/y parts.
-    gx0 = xi / L1
     gxy = phi / L3
     gy0 = eta / L2
-    # Per-strip constants: peak pressure, x part of the rigid slip, inverse cell length.
-    peak = np.empty(ny)
-    slip_x0 = np.empty(ny)
-    inv_dx = np.empty(ny)
     for j in range(ny):
         peak[j] = amplitude[j] * scale
-        slip_x0[j] = gx0 - gxy * strip_y[j]
+        slip_x0[j] = xi / L1 - gxy * strip_y[j]
+    if not store_fields:
+        return _march(strip_y, half, dx, dy, q, peak, mu, slip_x0, gy0, gxy)
+    inv_dx = work[3, :ny]
+    for j in range(ny):
         inv_dx[j] = 1.0 / dx[j] if dx[j] > 0.0 else 0.0
-    # March all strips together, cell column by cell column from the leading
-    # edge.  The strips are independent, and the inner loop over them has no
-    # branch: a cell on the bound is scaled back onto it (ratio < 1), a cell
-    # in stick keeps its traction (ratio = 1 exactly, zero slip), so that the
-    # loop runs on the processor's vector units.
-    tx = np.zeros(ny)
-    ty = np.zeros(ny)
-    fx = 0.0
-    fy = 0.0
-    mz = 0.0
-    for i in range(nx):
-        # Step from the previous centre (or the leading edge) to this centre,
-        # in cell lengths, and the step's midpoint in cell lengths from the edge.
-        step_cells = 0.5 if i == 0 else 1.0
-        mid_cells = 0.25 if i == 0 else float(i)
-        centre_cells = i + 0.5
-        inv_step_cells = 1.0 / step_cells
-        qi = q[i]
-        x_i = x[i]
-        y_i = y[i]
-        p_i = p[i]
-        px_i = px[i]
-        py_i = py[i]
-        sx_i = sx[i]
-        sy_i = sy[i]
-        for j in range(ny):
-            yj = strip_y[j]
-            dxj = dx[j]
-            hj = half[j]
-            xc = hj - centre_cells * dxj
-            x_i[j] = xc
-            y_i[j] = yj
-            pj = peak[j] * qi
-            p_i[j] = pj
-            step = step_cells * dxj
-            sx_stick = tx[j] - step * slip_x0[j]
-            sy_stick = ty[j] - step * (gy0 + gxy * (hj - mid_cells * dxj))
-            mag2 = sx_stick * sx_stick + sy_stick * sy_stick
-            ratio = min(1.0, mu * pj / np.sqrt(max(mag2, 1e-300)))
-            tnx = sx_stick * ratio
-            tny = sy_stick * ratio
-            inv_step = inv_dx[j] * inv_step_cells
-            sx_i[j] = L1 * (tnx - sx_stick) * inv_step
-            sy_i[j] = L2 * (tny - sy_stick) * inv_step
-            tx[j] = tnx
-            ty[j] = tny
-            px_i[j] = tnx
-            py_i[j] = tny
-            area = dxj * dy
-            fx += tnx * area
-            fy += tny * area
-            mz += (xc * tny - yj * tnx) * area
-    return fx, fy, mz
+    return _march_fields(strip_y, half, dx, dy, inv_dx, q, peak, mu, slip_x0, gy0, gxy, L1, L2, x, y,
+                         p, px, py, sx, sy)
 
 
 @njit(cache=True)

@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numba.core.caching import NullCache
 from numba.core.registry import CPUDispatcher
 
@@ -13,6 +15,7 @@ from highfi.assumptions import ModelAssumptions
 from highfi.curving import (POINT_FIELDS, CurvingParameters, contact_work, curving_parameters,
                             equilibrium, geometry_table, initial_state, residual, solve_curving)
 from highfi.curving_inputs import scenario_curving_parameters
+from highfi.geometry import FIELDS
 from highfi.scenario import Scenario
 from highfi.scenario_geometry import scenario_geometry
 from highfi.vehicle import preset
@@ -109,3 +112,44 @@ def test_second_local_solver_takes_over_where_the_first_fails(curve, monkeypatch
     assert worst == 0.5
     np.testing.assert_array_equal(X, np.zeros(6))
     assert np.isfinite(points).all()
+
+
+@settings(max_examples=60, deadline=None)
+@given(gap_mm=st.floats(0.0, 0.05), angles=st.tuples(st.floats(0.0, 1.2), st.floats(0.0, 1.2)),
+       compliance=st.tuples(st.floats(1e-7, 1e-6), st.floats(1e-7, 1e-6)),
+       shares=st.tuples(st.floats(-0.3, 0.4), st.floats(-0.3, 0.4)),
+       load=st.floats(1e3, 2e5))
+def test_load_sharing_solves_the_approach_and_the_vertical_balance(gap_mm, angles, compliance,
+                                                                    shares, load):
+    """Two points of one wheel: one common approach d, Hertz's law, the wheel load carried.
+
+    Each point at vertical gap g and contact angle delta takes
+    N = ((d - g) cos(delta) / c)^1.5, and sum N (cos(delta) + s sin(delta)) is the
+    wheel's vertical load (the model's notes).
+    """
+    row = np.zeros((2, len(FIELDS)))
+    row[:, FIELDS.index("present")] = 1.0
+    row[:, FIELDS.index("gap_mm")] = 0.0, gap_mm
+    row[:, FIELDS.index("contact_angle_rad")] = angles
+    compliance, shares = np.array(compliance), np.array(shares)
+    factor = np.cos(angles) + shares * np.sin(angles)
+    loads = model._share_load(row, np.ones(2, dtype=bool), compliance, shares, load)
+    assert float(np.dot(loads, factor)) == pytest.approx(load, rel=1e-12)
+    loaded = loads > 0
+    assert loaded[0]  # the point at zero gap always carries
+    gaps = np.array([0.0, gap_mm * 1e-3])
+    approach = gaps + compliance * loads ** (2 / 3) / np.cos(angles)
+    if loaded.all():
+        assert approach[1] == pytest.approx(approach[0], rel=1e-10)
+    else:
+        assert approach[0] <= gaps[1] * (1 + 1e-12)  # d short of the second point
+
+
+def test_one_point_carries_the_load_over_its_vertical_factor():
+    row = np.zeros((2, len(FIELDS)))
+    row[0, FIELDS.index("present")] = 1.0
+    row[0, FIELDS.index("contact_angle_rad")] = 0.5
+    loads = model._share_load(row, np.array([True, False]), np.array([3e-7, 1.0]),
+                              np.array([0.2, 0.0]), 5e4)
+    assert loads[1] == 0.0
+    assert loads[0] == pytest.approx(5e4 / (math.cos(0.5) + 0.2 * math.sin(0.5)), rel=1e-15)

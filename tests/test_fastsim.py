@@ -7,7 +7,8 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from highfi.constants import STEEL_POISSON_RATIO, STEEL_SHEAR_MODULUS_PA
-from highfi.fastsim import fastsim, kalker_coefficients
+from highfi.fastsim import (BOUND_CODES, fastsim, fastsim_kernel, flexibilities,
+                             kalker_coefficients)
 from highfi.fastsim_reference import fastsim_numpy
 
 #: The elastic constants FASTSIM takes by default, which the linear theory must use.
@@ -124,6 +125,26 @@ def test_kernel_matches_numpy_reference():
 
 creepage = st.floats(min_value=-5e-3, max_value=5e-3)
 spin = st.floats(min_value=-5.0, max_value=5.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(xi=creepage, eta=creepage, phi=spin, bound=st.sampled_from(["parabolic", "elliptic"]))
+def test_totals_alone_are_the_totals_of_the_fields(xi, eta, phi, bound):
+    """The curving equilibrium's march without fields gives the public call's forces."""
+    a, b = 7e-3, 3e-3
+    L1, L2, L3 = flexibilities(a, b, G, *kalker_coefficients(a / b, NU))
+    cells = np.full((7, 20, 20), np.nan)
+    dx = np.empty(20)
+    totals = fastsim_kernel(a, b, N, MU, xi, eta, phi, L1, L2, L3, BOUND_CODES[bound],
+                            cells[0], cells[1], dx, cells[2], cells[3], cells[4], cells[5],
+                            cells[6], False)
+    full = fastsim(a, b, N, MU, xi, eta, phi, nx=20, ny=20, bound=bound)
+    np.testing.assert_allclose(totals, (full.Fx, full.Fy, full.Mz), rtol=1e-12,
+                               atol=1e-12 * MU * N)
+    assert np.isnan(cells).all()  # no field written
+    # The fields' own sums are the totals.
+    assert np.sum(full.px * full.cell_area) == pytest.approx(full.Fx, rel=1e-12, abs=1e-9)
+    assert np.sum(full.py * full.cell_area) == pytest.approx(full.Fy, rel=1e-12, abs=1e-9)
 
 
 @settings(max_examples=40, deadline=None)

@@ -471,7 +471,7 @@ def wheel_contact_forces(P, row_side, sign, shift_m, yaw, spin_w, wheel_load, wo
             L1, L2, L3 = _flexibilities(a, b, P.G_Pa, P.nu, work.coeff)
             fx, fy, mz = fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, BOUND_PARABOLIC,
                                         scratch[0], scratch[1], work.dx, scratch[2], scratch[3],
-                                        scratch[4], scratch[5], scratch[6])
+                                        scratch[4], scratch[5], scratch[6], False)
             vertical_share[k] = fy / N
             cos_d = math.cos(delta)
             sin_d = math.sin(delta)
@@ -503,42 +503,76 @@ def wheel_contact_forces(P, row_side, sign, shift_m, yaw, spin_w, wheel_load, wo
 
 @njit(cache=True)
 def _share_load(row_side, present, compliance, vertical_share, wheel_load):
-    """Normal forces of the present points that carry ``wheel_load`` vertically."""
+    """Normal forces of the present points that carry ``wheel_load`` vertically.
+
+    At the wheel's common approach ``d`` a point at vertical gap ``g`` with
+    contact angle ``delta`` takes the normal approach ``(d - g) cos(delta)``
+    and the Hertz load ``N = ((d - g) cos(delta) / c)^1.5`` (``c`` its
+    compliance); together the points carry ``sum N (cos(delta) + s sin(delta))``
+    vertically, ``s`` being each point's ``Fy / N``.  That sum is convex in
+    ``d`` and rises with it where the vertical factors are positive: one
+    loaded point is solved in closed form, two by Newton's method from the
+    first point's own solution (above the root, so the iterates fall
+    monotonically onto it), each step kept inside a bracket and replaced by
+    bisection where it would leave it; the bisection of the bracket alone
+    took 60 halvings of four transcendental calls each, most of a
+    residual's time.  Converged to rounding (relative 1e-15 in the load).
+    """
     loads = np.zeros(2)
+    gap = np.zeros(2)
+    cos_d = np.zeros(2)
+    factor = np.zeros(2)  # vertical force per normal force
     count = 0
+    first = -1
     for k in range(2):
         if present[k]:
             count += 1
-    if count == 0:
+            gap[k] = row_side[k, _G_GAP] * 1e-3
+            cos_d[k] = math.cos(row_side[k, _G_ANGLE])
+            factor[k] = cos_d[k] + vertical_share[k] * math.sin(row_side[k, _G_ANGLE])
+            if first < 0 or gap[k] < gap[first]:
+                first = k
+    if count == 0 or wheel_load <= 0.0:
+        return loads
+    if count == 1 and factor[first] > 0.0:
+        loads[first] = wheel_load / factor[first]
         return loads
 
     def vertical(d):
         total = 0.0
+        slope = 0.0
         for k in range(2):
-            if present[k]:
-                pen = (d - row_side[k, _G_GAP] * 1e-3) * math.cos(row_side[k, _G_ANGLE])
-                if pen > 0.0:
-                    n = (pen / compliance[k]) ** 1.5
-                    total += n * (math.cos(row_side[k, _G_ANGLE])
-                                  + vertical_share[k] * math.sin(row_side[k, _G_ANGLE]))
-        return total
+            if present[k] and d > gap[k]:
+                root = math.sqrt((d - gap[k]) * cos_d[k] / compliance[k])
+                total += root * root * root * factor[k]
+                slope += 1.5 * root * cos_d[k] / compliance[k] * factor[k]
+        return total, slope
 
     lo = 0.0
     hi = 1e-4
-    while vertical(hi) < wheel_load and hi < 1e-1:
+    if factor[first] > 0.0:
+        # The approach at which the first point alone carries the load: the
+        # top of a bracket unless the other point pulls the wheel up.
+        hi = gap[first] + compliance[first] * (wheel_load / factor[first]) ** (2.0 / 3.0) / cos_d[
+            first]
+    while vertical(hi)[0] < wheel_load and hi < 1e-1:
         hi *= 2.0
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if vertical(mid) < wheel_load:
-            lo = mid
+    d = hi
+    for _ in range(100):
+        total, slope = vertical(d)
+        if total < wheel_load:
+            lo = d
         else:
-            hi = mid
-    d = 0.5 * (lo + hi)
+            hi = d
+        if abs(total - wheel_load) <= 1e-15 * wheel_load or hi - lo <= 1e-15 * hi:
+            break
+        step = d - (total - wheel_load) / slope if slope > 0.0 else -1.0
+        if abs(step - d) <= 1e-15 * d:
+            break  # Newton's step is below rounding
+        d = step if lo < step < hi else 0.5 * (lo + hi)
     for k in range(2):
-        if present[k]:
-            pen = (d - row_side[k, _G_GAP] * 1e-3) * math.cos(row_side[k, _G_ANGLE])
-            if pen > 0.0:
-                loads[k] = (pen / compliance[k]) ** 1.5
+        if present[k] and d > gap[k]:
+            loads[k] = ((d - gap[k]) * cos_d[k] / compliance[k]) ** 1.5
     return loads
 
 
