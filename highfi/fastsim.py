@@ -437,8 +437,8 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
     inv_dx = work[3, :ny]
     for j in range(ny):
         inv_dx[j] = 1.0 / dx[j] if dx[j] > 0.0 else 0.0
-    return _march_fields(strip_y, half, dx, dy, inv_dx, q, peak, mu, slip_x0, gy0, gxy, L1, L2, x, y,
-                         p, px, py, sx, sy)
+    return _march_fields(strip_y, half, dx, dy, inv_dx, q, peak, mu, slip_x0, gy0, gxy, L1, L2,
+                         x, y, p, px, py, sx, sy)
 
 
 @njit(cache=True)

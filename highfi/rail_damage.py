@@ -2,7 +2,8 @@
 
 Each loaded contact point is recomputed on the fine grid
 (:func:`highfi.contact.contact_patch`) and given to the damage models of
-:mod:`highfi.damage` (:func:`patch_damage`).  :class:`RailDamage` sums one
+:mod:`highfi.damage` (:func:`patches_damage`, all the points of one
+wheelset state at a time).  :class:`RailDamage` sums one
 rail's patches over the wheel states, the offsets of the contact scatter
 and the bogie's axles into expectations per axle passage, and reduces them
 to its results per passage and per MGT; :func:`wheel_results` summarises
@@ -40,9 +41,9 @@ from highfi.contact import contact_patch
 from highfi.curving import POINT_FIELDS, gauge_weight
 from highfi.damage import (DamageParameters, PassageDamage, archard_wear, crack_depth_mm,
                            energy_index_N, fatigue_crack_growth_mm, fi_surf, hardness_pa,
-                           lubrication_factor, patch_tgamma, traffic_rates, wlrm_damage)
+                           lubrication_factor, tgamma, traffic_rates, wlrm_damage)
 
-__all__ = ["patch_damage", "RailDamage", "wheel_results", "RAIL_GRID_MM"]
+__all__ = ["patches_damage", "RailDamage", "wheel_results", "RAIL_GRID_MM"]
 
 #: Lateral grid of the rail profile on which wear depth is accumulated [mm].
 RAIL_GRID_MM = np.arange(-60.0, 60.0001, 0.5)
@@ -73,18 +74,23 @@ def _strip_load_share(patch) -> np.ndarray:
     return loads / peak if peak > 0.0 else loads
 
 
-def patch_damage(scenario, point, geometry_point, params: DamageParameters,
-                 assumptions: ModelAssumptions, grade_factor: float) -> dict:
-    """Fine-grid contact solution and the damage models for one loaded contact point.
+def patches_damage(scenario, points, geometry_points, params: DamageParameters,
+                   assumptions: ModelAssumptions, grade_factor: float) -> list[dict]:
+    """Fine-grid contact solutions and the damage models for the loaded points of one state.
+
+    Each point's patch is solved on the fine grid and worn (Archard with
+    Jendel's map) one by one; the models of one number per patch (T-gamma,
+    FI_surf, WLRM damage, crack growth) run once over all the points.
 
     Parameters
     ----------
     scenario : highfi.scenario.Scenario
-    point : ndarray
-        The curving solver's record of the point (:data:`highfi.curving.POINT_FIELDS`:
-        load, creepages, friction, position).
-    geometry_point : ndarray
-        The contact-geometry row of the same point at the wheelset's shift,
+    points : sequence of ndarray
+        The curving solver's records of the loaded points
+        (:data:`highfi.curving.POINT_FIELDS`: load, creepages, friction,
+        position).
+    geometry_points : sequence of ndarray
+        The contact-geometry row of each point at its wheelset's shift,
         from which the patch is built.
     params : DamageParameters
     assumptions : ModelAssumptions
@@ -93,37 +99,46 @@ def patch_damage(scenario, point, geometry_point, params: DamageParameters,
 
     Returns
     -------
-    dict
-        T-gamma [N], FI_surf, WLRM damage, worn area [mm^2], the wear depth
-        per strip [mm] at the strips' positions on the rail profile [mm],
-        each strip's load over the most loaded strip's, crack depth growth
-        [mm] and the contact angle [rad].
+    list of dict
+        Per point: T-gamma [N], FI_surf, WLRM damage, worn area [mm^2], the
+        wear depth per strip [mm] at the strips' positions on the rail
+        profile [mm], each strip's load over the most loaded strip's, crack
+        depth growth [mm] and the contact angle [rad].
     """
-    f = dict(zip(POINT_FIELDS, point))
-    patch, _ = contact_patch(geometry_point, f["normal_force_N"], f["mu"], f["xi"], f["eta"],
-                             f["phi_per_m"], normal=scenario.normal, bound="elliptic",
-                             tangential=scenario.tangential)
-    tgamma = patch_tgamma(patch)
-    # Lubrication scales every wear coefficient of the map alike.
-    wear = archard_wear(patch, scenario.speed_m_per_s, hardness_pa(scenario.hardness_HB), "dry",
-                        params)
-    factor = _wear_factor(scenario, f["contact_angle_rad"], params, assumptions)
-    crack_length = fatigue_crack_growth_mm(energy_index_N(tgamma, params), "EI", params)
-    cos_angle = math.cos(f["contact_angle_rad"])
-    return {
-        "tgamma_N": tgamma,
-        "fi_surf": float(fi_surf(patch.Fx, patch.Fy, patch.N, patch.a, patch.b,
-                                 hardness_HB=scenario.hardness_HB, params=params)),
-        "di": float(wlrm_damage(tgamma, params, grade_factor=grade_factor)),
-        "wear_area_mm2": wear.area_mm2 * factor,
-        # Strip centres on the rail profile's lateral axis [mm].
-        "rail_y_mm": f["rail_contact_y_mm"] + wear.strip_y_m * 1e3 * cos_angle,
-        "depth_mm": wear.depth_per_strip_m * 1e3 * factor,
-        # Each strip's share of the patch's most loaded strip [-].
-        "load_share": _strip_load_share(patch),
-        "crack_depth_mm": float(crack_depth_mm(crack_length, params=params)),
-        "contact_angle_rad": f["contact_angle_rad"],
-    }
+    if not points:
+        return []
+    hardness = hardness_pa(scenario.hardness_HB)
+    records, patches = [], []
+    for point, geometry_point in zip(points, geometry_points):
+        f = dict(zip(POINT_FIELDS, point))
+        patch, _ = contact_patch(geometry_point, f["normal_force_N"], f["mu"], f["xi"], f["eta"],
+                                 f["phi_per_m"], normal=scenario.normal, bound="elliptic",
+                                 tangential=scenario.tangential)
+        # Lubrication scales every wear coefficient of the map alike.
+        wear = archard_wear(patch, scenario.speed_m_per_s, hardness, "dry", params)
+        factor = _wear_factor(scenario, f["contact_angle_rad"], params, assumptions)
+        patches.append(patch)
+        records.append({
+            "wear_area_mm2": wear.area_mm2 * factor,
+            # Strip centres on the rail profile's lateral axis [mm].
+            "rail_y_mm": f["rail_contact_y_mm"]
+            + wear.strip_y_m * 1e3 * math.cos(f["contact_angle_rad"]),
+            "depth_mm": wear.depth_per_strip_m * 1e3 * factor,
+            # Each strip's share of the patch's most loaded strip [-].
+            "load_share": _strip_load_share(patch),
+            "contact_angle_rad": f["contact_angle_rad"],
+        })
+    Fx, Fy, N, a, b, xi, eta = (np.array([getattr(p, name) for p in patches])
+                                for name in ("Fx", "Fy", "N", "a", "b", "xi", "eta"))
+    tgammas = tgamma(Fx, Fy, xi, eta)
+    fis = fi_surf(Fx, Fy, N, a, b, hardness_HB=scenario.hardness_HB, params=params)
+    damage = wlrm_damage(tgammas, params, grade_factor=grade_factor)
+    cracks = crack_depth_mm(fatigue_crack_growth_mm(energy_index_N(tgammas, params), "EI",
+                                                    params), params=params)
+    for n, record in enumerate(records):
+        record.update(tgamma_N=float(tgammas[n]), fi_surf=float(fis[n]), di=float(damage[n]),
+                      crack_depth_mm=float(cracks[n]))
+    return records
 
 
 class RailDamage:
@@ -147,7 +162,7 @@ class RailDamage:
         self.damage_index = 0.0
 
     def add(self, patch: dict, weight: float) -> None:
-        """Add one :func:`patch_damage` record with its weight."""
+        """Add one :func:`patches_damage` record with its weight."""
         y = patch["rail_y_mm"]
         order = np.argsort(y)
         self.depth_mm += weight * np.interp(RAIL_GRID_MM, y[order], patch["depth_mm"][order],

@@ -29,7 +29,7 @@ from highfi.curving.offsets import OFFSET_TOLERANCE, flange_limits_mm, offset_st
 from highfi.curving_inputs import scenario_curving_parameters
 from highfi.damage import DamageParameters, wlrm_grade_factor
 from highfi.profiles import Profile
-from highfi.rail_damage import RailDamage, patch_damage, wheel_results
+from highfi.rail_damage import RailDamage, patches_damage, wheel_results
 from highfi.scatter import offset_nodes
 from highfi.scenario import Scenario, ScenarioResult
 from highfi.scenario_geometry import scenario_geometry
@@ -81,16 +81,19 @@ class _Run:
         table = geometry_table(geometry)
         limits = flange_limits_mm(geometry, self.assumptions.flange_angle_rad)
         computed, starts = {}, {}
-        # From the centre outwards, each offset started from its inner neighbour's state.
+        jacobians = {side: np.full((4, 4), np.nan) for side in (-1.0, 0.0, 1.0)}
+        # From the centre outwards, each offset started from its inner
+        # neighbour's state and Jacobian.
         for n in np.argsort(np.abs(self.offsets_mm), kind="stable"):
             offset = self.offsets_mm[n]
             shifts = tuple(round(min(max(y + offset, min(limits[0], y)), max(limits[1], y)), 9)
                            for y in (X[0] * 1e3, X[3] * 1e3))
             if shifts not in computed:
+                side = float(np.sign(offset))
                 state, computed[shifts] = self._offset(wheel, geometry, table, X,
-                                                       starts.get(np.sign(offset), X),
+                                                       starts.get(side, X), jacobians[side],
                                                        offset, limits)
-                starts[np.sign(offset)] = state
+                starts[side] = state
             patches, summary = computed[shifts]
             weight = wheel.weight * self.node_weights[n]
             self.nodes.append({**summary, "offset_mm": float(offset), "weight": weight})
@@ -102,18 +105,23 @@ class _Run:
         for stage, (a, b) in zip(self.elapsed, ((t0, t1), (t1, t2), (t2, t3))):
             self.elapsed[stage] += (b - a) * 1e3
 
-    def _offset(self, wheel, geometry, table, X, start, offset_mm, limits):
+    def _offset(self, wheel, geometry, table, X, start, jacobian, offset_mm, limits):
         """The offset state and its patches and wheel results."""
         points = np.zeros((2, 2, 2, len(POINT_FIELDS)))
         state, worst = offset_state(X, start, offset_mm * 1e-3, limits[0] * 1e-3,
-                                    limits[1] * 1e-3, self.parameters, table, self.work, points)
+                                    limits[1] * 1e-3, self.parameters, table, self.work, points,
+                                    jacobian)
         shifts = geometry.shifts_mm
-        patches = []
-        for i in range(2):
-            row = geometry.interpolate(min(max(state[3 * i] * 1e3, shifts[0]), shifts[-1]))
-            patches.append([[patch_damage(self.scenario, points[i, s, k], row[s, k], self.params,
-                                          self.assumptions, self.grade_factor)
-                             for k in range(2) if points[i, s, k, 0] > 0] for s in range(2)])
+        rows = [geometry.interpolate(min(max(state[3 * i] * 1e3, shifts[0]), shifts[-1]))
+                for i in range(2)]
+        loaded = [(i, s, k) for i in range(2) for s in range(2) for k in range(2)
+                  if points[i, s, k, 0] > 0]
+        records = patches_damage(self.scenario, [points[where] for where in loaded],
+                                 [rows[i][s, k] for i, s, k in loaded], self.params,
+                                 self.assumptions, self.grade_factor)
+        patches = [[[], []], [[], []]]
+        for (i, s, _), record in zip(loaded, records):
+            patches[i][s].append(record)
         summary = {"wheel": wheel.label, "shift_mm": float(state[0] * 1e3),
                    "residual": float(worst), "converged": bool(worst < OFFSET_TOLERANCE),
                    "y_over_q": _y_over_q(points, self.high_load)}

@@ -106,7 +106,7 @@ def test_zero_offset_is_the_equilibrium(r800):
     table = geometry_table(geometry)
     node_points = np.zeros_like(points)
     state, worst = offset_state(X, X, 0.0, -6.2e-3, 6.2e-3, parameters, table,
-                                contact_work(20, 20), node_points)
+                                contact_work(20, 20), node_points, np.full((4, 4), np.nan))
     np.testing.assert_array_equal(state, X)
     assert worst < OFFSET_TOLERANCE
     np.testing.assert_allclose(node_points, points, rtol=1e-9, atol=1e-12)
@@ -118,9 +118,10 @@ def test_offset_states_balance_yaw_and_torque_and_stop_at_the_flange(r800, offse
     table = geometry_table(geometry)
     work = contact_work(20, 20)
     node_points = np.zeros_like(points)
+    jacobian = np.full((4, 4), np.nan)
     state, worst = offset_state(X, X, offset_mm * 1e-3, -6.2e-3, 6.2e-3, parameters, table,
-                                work, node_points)
-    assert worst < OFFSET_TOLERANCE
+                                work, node_points, jacobian)
+    assert worst < OFFSET_TOLERANCE and np.isfinite(jacobian).all()
     for i in (0, 3):
         assert state[i] == pytest.approx(min(max(X[i] + offset_mm * 1e-3, -6.2e-3), 6.2e-3),
                                          abs=1e-15)
@@ -129,6 +130,24 @@ def test_offset_states_balance_yaw_and_torque_and_stop_at_the_flange(r800, offse
     assert max(abs(R[1]), abs(R[2]), abs(R[4]), abs(R[5])) < OFFSET_TOLERANCE
     # The released lateral balance: moving outwards needs an outward push of the track.
     assert np.sign(R[0]) == -np.sign(offset_mm) or abs(R[0]) < 1e-3
+
+
+def test_a_neighbours_jacobian_leads_to_the_same_offset_state(r800):
+    """Outwards from 1 mm to 2 mm: started from the 1 mm state and its Jacobian, or afresh."""
+    parameters, geometry, X, points = r800
+    table = geometry_table(geometry)
+    work = contact_work(20, 20)
+    node_points = np.zeros_like(points)
+    inner_jacobian = np.full((4, 4), np.nan)
+    inner, _ = offset_state(X, X, 1e-3, -6.2e-3, 6.2e-3, parameters, table, work, node_points,
+                            inner_jacobian)
+    carried, worst = offset_state(X, inner, 2e-3, -6.2e-3, 6.2e-3, parameters, table, work,
+                                  node_points, inner_jacobian)
+    fresh, fresh_worst = offset_state(X, inner, 2e-3, -6.2e-3, 6.2e-3, parameters, table, work,
+                                      node_points, np.full((4, 4), np.nan))
+    assert max(worst, fresh_worst) < OFFSET_TOLERANCE
+    # Yaw [rad] and spin [-] of both wheelsets agree well inside the tolerance's reach.
+    np.testing.assert_allclose(carried, fresh, rtol=0, atol=1e-6)
 
 
 def test_vanishing_scatter_gives_the_single_point_results():

@@ -98,14 +98,14 @@ def _worst(R):
 
 
 @njit(cache=True)
-def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points):
+def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points, J):
     """The state at a lateral offset from the equilibrium (see the module notes).
 
     Newton's method on the yaw-moment and torque balances of both wheelsets
     in their yaw angles and spins, started from a neighbouring offset's
-    state, with a forward-difference Jacobian that is kept while the steps
-    at least halve the residual, steps bounded as the equilibrium solver's
-    and halved while the residual grows.
+    state and its last Jacobian, with a forward-difference Jacobian
+    evaluated afresh whenever a step fails to halve the residual, steps
+    bounded as the equilibrium solver's and halved while the residual grows.
 
     Parameters
     ----------
@@ -121,6 +121,10 @@ def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points)
         As for :func:`highfi.curving.model.residual`.
     points : ndarray, shape (2, 2, 2, len(POINT_FIELDS))
         Receives the contact points of the offset state.
+    J : ndarray, shape (4, 4)
+        The Jacobian to start from, ``d R[yaw and torque rows] / d X[yaw and
+        spin]`` (NaN in ``J[0, 0]``: none yet, one is evaluated); left
+        holding the last Jacobian used, for the next offset outwards.
 
     Returns
     -------
@@ -135,11 +139,10 @@ def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points)
     R = np.empty(6)
     R_trial = np.empty(6)
     X_trial = np.empty(6)
-    J = np.empty((4, 4))
     rhs = np.empty(4)
     residual(X, P, table, work, points, R)
     worst = _worst(R)
-    fresh = False
+    fresh = not np.isnan(J[0, 0])
     for _ in range(_ITERATIONS):
         if worst < OFFSET_TOLERANCE:
             break

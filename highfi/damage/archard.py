@@ -110,18 +110,22 @@ def _jendel_table(params: DamageParameters, lubrication: str) -> np.ndarray:
                      params.jendel_k3 * scale, params.jendel_k4 * scale,
                      params.jendel_pressure_ratio, params.jendel_v1_m_per_s,
                      params.jendel_v2_m_per_s, math.log(params.jendel_pressure_band),
-                     math.log(params.jendel_velocity_band), params.seizure_slip_m_per_s])
+                     math.log(params.jendel_velocity_band), params.seizure_slip_m_per_s,
+                     params.jendel_pressure_band, params.jendel_velocity_band])
 
 
 @njit(cache=True)
-def _upper_weight(x, boundary, log_band):
+def _upper_weight(x, boundary, log_band, band):
     """Weight of the region above ``boundary`` at ``x``: 0 below ``boundary / band``,
-    1 above ``boundary * band``, a smoothstep in ``log x`` between; a step
-    (1 only for ``x > boundary``) when ``log_band`` is 0."""
+    1 above ``boundary * band``, a smoothstep in ``log x`` between (``log_band``
+    is ``log(band)``); a step (1 only for ``x > boundary``) when ``log_band``
+    is 0.  The logarithm is taken inside the band only."""
     if log_band <= 0.0:
         return 1.0 if x > boundary else 0.0
-    if x <= 0.0:
+    if x <= boundary / band:
         return 0.0
+    if x >= boundary * band:
+        return 1.0
     u = 0.5 * (math.log(x / boundary) / log_band + 1.0)
     if u <= 0.0:
         return 0.0
@@ -136,16 +140,16 @@ def _jendel_k(p, v, hardness, table):
     boundary bands; ``table`` from ``_jendel_table``."""
     # The two velocity bands do not overlap: past the second boundary's band
     # start, the first boundary's weight is 1.
-    w = _upper_weight(v, table[6], table[8])
+    w = _upper_weight(v, table[6], table[8], table[11])
     if w > 0.0:
         k = (1.0 - w) * table[2] + w * table[3]
     else:
-        w = _upper_weight(v, table[5], table[8])
+        w = _upper_weight(v, table[5], table[8], table[11])
         k = (1.0 - w) * table[1] + w * table[2]
-    w = _upper_weight(p, table[4] * hardness, table[7])
-    if table[9] > 0.0:
+    w = _upper_weight(p, table[4] * hardness, table[7], table[10])
+    if table[9] > 0.0 and w > 0.0:
         # Seizure only where the slip also exceeds its threshold (the field set).
-        w *= _upper_weight(v, table[9], table[8])
+        w *= _upper_weight(v, table[9], table[8], table[11])
     return (1.0 - w) * k + w * table[0]
 
 
@@ -170,9 +174,10 @@ def archard_strip_depth(pressure, slip_x, slip_y, dx, speed, hardness, table, de
         Rolling speed [m/s], for the slip velocity of the wear map.
     hardness : float
         Hardness of the wearing body [Pa].
-    table : ndarray, shape (9,)
+    table : ndarray, shape (12,)
         ``k1..k4`` (lubrication applied), pressure ratio, ``v1``, ``v2`` [m/s],
-        and the logarithms of the pressure and velocity bands.
+        the logarithms of the pressure and velocity bands, the seizure slip
+        velocity [m/s] (0: none), and the two bands.
     depth : ndarray, shape (ny,)
         Output: wear depth per strip [m].
 
@@ -190,7 +195,7 @@ def archard_strip_depth(pressure, slip_x, slip_y, dx, speed, hardness, table, de
     on 2.55 GPa rail: ``k p s dx / H`` = 2.2 nm:
 
     >>> import numpy as np
-    >>> table = np.array([350e-4, 5.5e-4, 35e-4, 5.5e-4, 0.8, 0.2, 0.7, 0.0, 0.0])
+    >>> table = np.array([350e-4, 5.5e-4, 35e-4, 5.5e-4, 0.8, 0.2, 0.7, 0.0, 0.0, 0.0, 1.0, 1.0])
     >>> depth = np.empty(1)
     >>> archard_strip_depth(np.full((1, 2), 1e9), np.array([[0.0, 0.01]]), np.zeros((1, 2)),
     ...                     np.array([1e-3]), 20.0, 2.55e9, table, depth)
@@ -201,11 +206,12 @@ def archard_strip_depth(pressure, slip_x, slip_y, dx, speed, hardness, table, de
     for j in range(ny):
         total = 0.0
         for i in range(nx):
-            s = math.hypot(slip_x[j, i], slip_y[j, i])
-            if s > 0.0:
+            sx = slip_x[j, i]
+            sy = slip_y[j, i]
+            if sx != 0.0 or sy != 0.0:
+                s = math.hypot(sx, sy)
                 p = pressure[j, i]
-                k = _jendel_k(p, s * speed, hardness, table)
-                total += k * p * s * dx[j] / hardness
+                total += _jendel_k(p, s * speed, hardness, table) * p * s * dx[j] / hardness
         depth[j] = total
 
 
