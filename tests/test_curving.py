@@ -153,3 +153,29 @@ def test_one_point_carries_the_load_over_its_vertical_factor():
                               np.array([0.2, 0.0]), 5e4)
     assert loads[1] == 0.0
     assert loads[0] == pytest.approx(5e4 / (math.cos(0.5) + 0.2 * math.sin(0.5)), rel=1e-15)
+
+
+def test_jacobian_by_pairs_of_columns_is_the_plain_forward_difference(curve):
+    """Three evaluations for six columns give the column-by-column difference."""
+    P, geometry = curve
+    X, points, _, _ = solve_curving(P, geometry)
+    X = X + np.array([2e-4, 1e-4, 1e-4, -3e-4, -1e-4, 2e-5])  # off the equilibrium
+    table, work = geometry_table(geometry), contact_work(20, 20)
+    scratch = np.zeros_like(points)
+    R = np.empty(6)
+    residual(X, P, table, work, scratch, R)
+    J = np.empty((6, 6))
+    solver.jacobian(X, P, table, work, scratch, R, J)
+    plain = np.empty((6, 6))
+    moved = np.empty(6)
+    for j, step in enumerate(solver._FD_STEP):
+        X_step = X.copy()
+        X_step[j] += step
+        residual(X_step, P, table, work, scratch, moved)
+        plain[:, j] = (moved - R) / step
+    np.testing.assert_allclose(J, plain, rtol=1e-6, atol=1e-6 * np.abs(plain).max())
+    yaw_and_spin = np.empty((6, 6))
+    solver.jacobian(X, P, table, work, scratch, R, yaw_and_spin, 1)
+    np.testing.assert_array_equal(yaw_and_spin[:, [0, 3]], 0.0)
+    np.testing.assert_allclose(yaw_and_spin[:, [1, 2, 4, 5]], J[:, [1, 2, 4, 5]], rtol=1e-12,
+                               atol=1e-12 * np.abs(J).max())

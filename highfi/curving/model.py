@@ -577,14 +577,85 @@ def _share_load(row_side, present, compliance, vertical_share, wheel_load):
 
 
 @njit(cache=True)
+def residual_scale(P, k):
+    """Scale of residual ``k``: axle load, axle load x :data:`YAW_SCALE_ARM_M`, axle load x r0."""
+    kind = k % 3
+    if kind == 0:
+        return P.axle_load_N
+    return P.axle_load_N * (YAW_SCALE_ARM_M if kind == 1 else P.r0_m)
+
+
+@njit(cache=True)
+def own_forces(i, X, P, table, work, points, out):
+    """The forces on wheelset ``i`` that depend on its own state alone.
+
+    Lateral force [N], yaw moment [N m] and axle torque [N m] into
+    ``out[3 i : 3 i + 3]``: its contacts at the geometry interpolated at its
+    shift (a shift beyond the table evaluated at the table's edge, with a
+    stiff wall pushing the iterate back), its own unbalanced lateral
+    inertia and the traction or braking torque; the contact points into
+    ``points[i]``.  The rest of the balance, the primary suspension, is
+    :func:`suspension_forces`.
+    """
+    Q = P.axle_load_N
+    transfer = Q * P.lateral_acc_m_per_s2 * P.cg_height_m / (GRAVITY_M_PER_S2 * TRACK_BASE_M)
+    values = table.values
+    row = np.empty((2, 2, values.shape[3]))
+    y, psi, w = wheelset_state(X, i)
+    y_mm = y * 1e3
+    y_eval = min(max(y_mm, table.first_mm), table.last_mm)
+    interpolate_row(values, table.first_mm, table.step_mm, y_eval, row)
+    fy = 0.0
+    mz = 0.0
+    torque = 0.0
+    for s in range(2):
+        sign = 1.0 if s == 0 else -1.0
+        f, m, t = wheel_contact_forces(P, row[s], sign, y_eval * 1e-3, psi, w,
+                                       0.5 * Q + sign * transfer, work, points[i, s])
+        fy += f
+        mz += m
+        torque += t
+    out[3 * i] = fy - _WALL_STIFFNESS * (y_mm - y_eval) * 1e-3 + P.wheelset_mass_kg * (
+        P.lateral_acc_m_per_s2)
+    out[3 * i + 1] = mz
+    out[3 * i + 2] = torque - (P.torque_leading_Nm if i == 0 else P.torque_trailing_Nm)
+
+
+@njit(cache=True)
+def suspension_forces(X, P, out):
+    """Primary suspension forces on both wheelsets, affine in the state ``X``.
+
+    Lateral force [N] and yaw moment [N m] of each wheelset (the torques
+    are zero) into ``out``, with the bogie frame's shift and yaw eliminated
+    by its two balance equations (the module notes).
+    """
+    a = P.half_wheelbase_m
+    kx = P.kx_N_per_m
+    ky = P.ky_N_per_m
+    bp = P.primary_half_spacing_m
+    y1, psi1, _ = wheelset_state(X, 0)
+    y2, psi2, _ = wheelset_state(X, 1)
+    psi_b = (kx * bp * bp * (psi1 + psi2) + ky * a * (y1 - y2)) / (2.0 * kx * bp * bp
+                                                                    + 2.0 * ky * a * a)
+    y_b = 0.5 * (y1 + y2) + P.carried_mass_kg * P.lateral_acc_m_per_s2 / (4.0 * ky)
+    for i in range(2):
+        x_i = a if i == 0 else -a
+        y, psi, _ = wheelset_state(X, i)
+        out[3 * i] = -2.0 * ky * (y - y_b - x_i * psi_b)
+        out[3 * i + 1] = -2.0 * kx * bp * bp * (psi - x_i * P.curvature_per_m - psi_b)
+        out[3 * i + 2] = 0.0
+
+
+@njit(cache=True)
 def residual(X, P, table, work, points, R):
     """Scaled residuals of the bogie's six balance equations at state ``X``.
 
     Per wheelset, the lateral force, yaw moment and spin torque balance of
-    the module notes (the quasi-static curving equilibrium of [1]_),
-    with the contact forces of :func:`wheel_contact_forces` at the contact
-    geometry interpolated at the wheelset's shift.  A shift beyond the table
-    is evaluated at its edge, with a stiff wall pushing the iterate back.
+    the module notes (the quasi-static curving equilibrium of [1]_): the
+    forces of its own state (:func:`own_forces`: the contacts of
+    :func:`wheel_contact_forces`, inertia, torque) plus the primary
+    suspension's (:func:`suspension_forces`), each over its
+    :func:`residual_scale`.
 
     Parameters
     ----------
@@ -609,44 +680,10 @@ def residual(X, P, table, work, points, R):
        Press, 2006, doi:10.1201/9781420004892 (the chapter on the
        quasi-static curving of bogie vehicles).
     """
-    a = P.half_wheelbase_m
-    kx = P.kx_N_per_m
-    ky = P.ky_N_per_m
-    bp = P.primary_half_spacing_m
-    Q = P.axle_load_N
-    ay = P.lateral_acc_m_per_s2
-    y1, psi1, _ = wheelset_state(X, 0)
-    y2, psi2, _ = wheelset_state(X, 1)
-    psi_b = (kx * bp * bp * (psi1 + psi2) + ky * a * (y1 - y2)) / (2.0 * kx * bp * bp
-                                                                    + 2.0 * ky * a * a)
-    y_b = 0.5 * (y1 + y2) + P.carried_mass_kg * ay / (4.0 * ky)
-    transfer = Q * ay * P.cg_height_m / (GRAVITY_M_PER_S2 * TRACK_BASE_M)
-    values = table.values
-    row = np.empty((2, 2, values.shape[3]))
-    lateral_scale = Q
-    yaw_scale = Q * YAW_SCALE_ARM_M
-    torque_scale = Q * P.r0_m
+    own = np.empty(6)
     for i in range(2):
-        x_i = a if i == 0 else -a
-        y, psi, w = wheelset_state(X, i)
-        y_mm = y * 1e3
-        y_eval = min(max(y_mm, table.first_mm), table.last_mm)
-        interpolate_row(values, table.first_mm, table.step_mm, y_eval, row)
-        fy = 0.0
-        mz = 0.0
-        torque = 0.0
-        for s in range(2):
-            sign = 1.0 if s == 0 else -1.0
-            wheel_load = 0.5 * Q + sign * transfer
-            f, m, t = wheel_contact_forces(P, row[s], sign, y_eval * 1e-3, psi, w, wheel_load,
-                                           work, points[i, s])
-            fy += f
-            mz += m
-            torque += t
-        wall = -_WALL_STIFFNESS * (y_mm - y_eval) * 1e-3
-        fy += wall - 2.0 * ky * (y - y_b - x_i * psi_b) + P.wheelset_mass_kg * ay
-        mz += -2.0 * kx * bp * bp * (psi - x_i * P.curvature_per_m - psi_b)
-        torque -= P.torque_leading_Nm if i == 0 else P.torque_trailing_Nm
-        R[3 * i] = fy / lateral_scale
-        R[3 * i + 1] = mz / yaw_scale
-        R[3 * i + 2] = torque / torque_scale
+        own_forces(i, X, P, table, work, points, own)
+    suspension = np.empty(6)
+    suspension_forces(X, P, suspension)
+    for k in range(6):
+        R[k] = (own[k] + suspension[k]) / residual_scale(P, k)

@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit
 
 from highfi.curving.model import residual
+from highfi.curving.solver import jacobian
 from highfi.geometry import FIELDS
 
 __all__ = ["flange_limits_mm", "offset_state", "OFFSET_TOLERANCE"]
@@ -35,10 +36,8 @@ _PRESENT = FIELDS.index("present")
 #: (the equilibrium's own tolerance, :data:`highfi.curving.CONVERGED_RESIDUAL`).
 OFFSET_TOLERANCE = 1e-4
 # The unknowns re-solved (yaw and spin of each wheelset, indices into the
-# state), their forward-difference steps and largest steps [rad, -], as the
-# equilibrium solver's.
+# state) and their largest steps [rad, -], as the equilibrium solver's.
 _UNKNOWNS = np.array([1, 2, 4, 5])
-_FD_STEPS = np.array([1e-7, 1e-8, 1e-7, 1e-8])
 _MAX_STEPS = np.array([4e-3, 3e-3, 4e-3, 3e-3])
 _ITERATIONS = 30
 
@@ -104,6 +103,7 @@ def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points,
     Newton's method on the yaw-moment and torque balances of both wheelsets
     in their yaw angles and spins, started from a neighbouring offset's
     state and its last Jacobian, with a forward-difference Jacobian
+    (the equilibrium solver's, :func:`highfi.curving.solver.jacobian`)
     evaluated afresh whenever a step fails to halve the residual, steps
     bounded as the equilibrium solver's and halved while the residual grows.
 
@@ -138,8 +138,8 @@ def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points,
         X[3 * i] = min(max(y + offset_m, min(low_m, y)), max(high_m, y))
     R = np.empty(6)
     R_trial = np.empty(6)
-    X_trial = np.empty(6)
     rhs = np.empty(4)
+    full = np.empty((6, 6))
     residual(X, P, table, work, points, R)
     worst = _worst(R)
     fresh = not np.isnan(J[0, 0])
@@ -147,12 +147,10 @@ def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points,
         if worst < OFFSET_TOLERANCE:
             break
         if not fresh:
-            for c in range(4):
-                X_trial[:] = X
-                X_trial[_UNKNOWNS[c]] += _FD_STEPS[c]
-                residual(X_trial, P, table, work, points, R_trial)
-                for r in range(4):
-                    J[r, c] = (R_trial[_UNKNOWNS[r]] - R[_UNKNOWNS[r]]) / _FD_STEPS[c]
+            jacobian(X, P, table, work, points, R, full, 1)
+            for r in range(4):
+                for c in range(4):
+                    J[r, c] = full[_UNKNOWNS[r], _UNKNOWNS[c]]
             fresh = True
         for r in range(4):
             rhs[r] = -R[_UNKNOWNS[r]]

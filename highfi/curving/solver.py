@@ -47,7 +47,7 @@ from scipy.optimize import root
 
 from highfi.constants import TRACK_BASE_M
 from highfi.curving.model import (POINT_FIELDS, CurvingParameters, contact_work, geometry_table,
-                                  residual)
+                                  own_forces, residual, residual_scale, suspension_forces)
 
 __all__ = ["CONVERGED_RESIDUAL", "LOCAL_SOLVERS", "solve_curving", "equilibrium",
            "hybrid_powell", "levenberg_marquardt", "jacobian", "initial_state"]
@@ -80,8 +80,15 @@ _GEOMETRIC = ("kx_N_per_m", "ky_N_per_m")
 
 
 @njit(cache=True)
-def jacobian(X, P, table, work, points, R, J):
+def jacobian(X, P, table, work, points, R, J, first_kind=0):
     """Forward-difference Jacobian of the residual at ``X`` into ``J``.
+
+    A wheelset's own forces (:func:`highfi.curving.model.own_forces`)
+    depend on its own state alone, so one evaluation with the same unknown
+    of both wheelsets stepped gives two columns of them (three evaluations
+    for six columns instead of six); the primary suspension's part
+    (:func:`highfi.curving.model.suspension_forces`, affine and without
+    contacts) is differenced column by column.
 
     Parameters
     ----------
@@ -93,17 +100,38 @@ def jacobian(X, P, table, work, points, R, J):
         The residuals at ``X``.
     J : ndarray, shape (6, 6)
         Receives ``dR_k / dX_j`` with the steps of ``_FD_STEP``.
+    first_kind : int
+        0 differences every unknown; 1 the yaws and spins alone (the
+        shifts' columns are left zero), as :mod:`highfi.curving.offsets`
+        needs.
     """
     n = X.size
     fd = np.array(_FD_STEP)
     X_trial = np.empty(n)
-    R_trial = np.empty(n)
+    base = np.empty(n)
+    moved = np.empty(n)
+    suspension_forces(X, P, base)
+    own = np.empty(n)
+    for k in range(n):
+        own[k] = R[k] - base[k] / residual_scale(P, k)
+    J[:, :] = 0.0
+    for c in range(first_kind, 3):
+        X_trial[:] = X
+        X_trial[c] += fd[c]
+        X_trial[c + 3] += fd[c + 3]
+        for i in range(2):
+            own_forces(i, X_trial, P, table, work, points, moved)
+        for k in range(n):
+            column = c if k < 3 else c + 3
+            J[k, column] = (moved[k] / residual_scale(P, k) - own[k]) / fd[column]
     for j in range(n):
+        if j % 3 < first_kind:
+            continue
         X_trial[:] = X
         X_trial[j] += fd[j]
-        residual(X_trial, P, table, work, points, R_trial)
+        suspension_forces(X_trial, P, moved)
         for k in range(n):
-            J[k, j] = (R_trial[k] - R[k]) / fd[j]
+            J[k, j] += (moved[k] - base[k]) / residual_scale(P, k) / fd[j]
 
 
 @njit(cache=True)
