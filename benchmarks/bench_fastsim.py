@@ -11,6 +11,10 @@ dispatch) and of the NumPy reference, measured in the same run, with the
 ratio public/NumPy.  Targets: at least 30 times faster than NumPy; 15 us per
 40 x 40 call.
 
+Then the curving equilibrium's call, 20 x 20 cells from compiled code, with
+the per-cell fields and with the totals alone (``store_fields=False``, what
+the residual uses), and their ratio, measured in the same run.
+
 Then the non-Hertzian patch (:mod:`highfi.nonhertz`) at the S1002/UIC60
 gauge corner: its shape beside Hertz's and the time of the patch, of FASTSIM
 on it, and of the whole point (patch and FASTSIM) against the Hertz point.
@@ -148,9 +152,40 @@ def main() -> None:
     print(f"median speedup {statistics.median(ratios):.1f}x (target >= 30x); "
           f"smallest {min(ratios):.1f}x")
     print()
+    equilibrium_grid(args.repeats)
+    print()
     non_hertzian(args.repeats)
     print()
     exact_theory(args.repeats, args.fine)
+
+
+def equilibrium_grid(repeats: int) -> None:
+    """The curving residual's FASTSIM call (20 x 20, compiled loop): fields against totals."""
+    from highfi.fastsim import BOUND_PARABOLIC, fastsim_kernel, flexibilities, kalker_coefficients
+
+    a, b, N, mu = PATCH["a"], PATCH["b"], PATCH["N"], PATCH["mu"]
+
+    @njit
+    def march_repeatedly(calls, L1, L2, L3, cells, dx, store_fields):
+        total = 0.0
+        for _ in range(calls):
+            total += fastsim_kernel(a, b, N, mu, 1e-3, 1e-3, 0.5, L1, L2, L3, BOUND_PARABOLIC,
+                                    cells[0], cells[1], dx, cells[2], cells[3], cells[4],
+                                    cells[5], cells[6], store_fields)[0]
+        return total
+
+    L1, L2, L3 = flexibilities(PATCH["a"], PATCH["b"], 82e9,
+                               *kalker_coefficients(PATCH["a"] / PATCH["b"], 0.28))
+    cells, dx = np.empty((7, 20, 20)), np.empty(20)
+    times = {}
+    for store_fields in (True, False):
+        march_repeatedly(1, L1, L2, L3, cells, dx, store_fields)
+        times[store_fields] = median_time(
+            lambda f=store_fields: march_repeatedly(2000, L1, L2, L3, cells, dx, f),
+            repeats, 1) / 2000
+    print(f"curving equilibrium's call, 20 x 20, partial slip, compiled loop: with fields "
+          f"{times[True] * 1e6:.1f} us, totals alone {times[False] * 1e6:.1f} us "
+          f"(x{times[True] / times[False]:.1f})")
 
 
 def non_hertzian(repeats: int) -> None:
