@@ -15,11 +15,12 @@ Where the hybrid method misses an equilibrium through every start and path,
 :func:`solve_curving` tries again with Levenberg-Marquardt [3]_ [4]_
 (:func:`levenberg_marquardt`, compiled, steps bounded in physical units;
 :data:`LOCAL_SOLVERS`).  ``benchmarks/bench_simulate.py`` measures the two
-inside the same restarts and continuation: on 2000 samples of the default
+inside the same restarts and continuation: on 1000 samples of the default
 space the hybrid method alone converged on 99.80 %, Levenberg-Marquardt
-alone on 99.85 % and the two in turn on 99.90 %; the hybrid method took 0.71
-of Levenberg-Marquardt's median time and 0.39 of its mean (the two in turn
-0.44), and ends at far smaller residuals (median 3e-11 against 3e-9).
+alone on 99.80 % and the two in turn on 99.90 %; with the three-evaluation
+Jacobian (:func:`jacobian`) the hybrid method takes 1.27 times
+Levenberg-Marquardt's median time and 0.77 of its mean, and ends at far
+smaller residuals (median 2e-11 against 3e-9).
 
 References
 ----------
@@ -376,11 +377,12 @@ def equilibrium(X0, P, table, work, points, local=levenberg_marquardt):
 #: The local solvers :func:`solve_curving` tries in turn by default, each with
 #: every start and path of :func:`equilibrium`: Levenberg-Marquardt.  The hybrid
 #: method, then Levenberg-Marquardt where it fails, ``(hybrid_powell,
-#: levenberg_marquardt)``, is faster and converges as often or more
-#: (``benchmarks/bench_simulate.py``), but where a curve has two equilibria
-#: (flange or gauge-corner contact that a small shift loads or unloads) it
-#: lands on the other one in about 2 % of the default design space, and the
-#: shipped datasets and models were simulated with this default.
+#: levenberg_marquardt)``, is faster on average (not in the median) and
+#: converges as often or more (``benchmarks/bench_simulate.py``), but where a
+#: curve has two equilibria (flange or gauge-corner contact that a small shift
+#: loads or unloads) it lands on the other one in about 2 % of the default
+#: design space, and the shipped datasets and models were simulated with this
+#: default.
 LOCAL_SOLVERS = (levenberg_marquardt,)
 
 
