@@ -409,7 +409,8 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
     # length, x_i / half_j = 1 - (2 i + 1) / nx, so the pressure shape is
     # amplitude_j q_i with one q per cell column, and the load of the grid is
     # sum_j amplitude_j dx_j dy times sum_i q_i.  One block holds q and the
-    # per-strip constants (peak pressure, x part of the rigid slip).
+    # per-strip constants (peak pressure, x part of the rigid slip, inverse
+    # cell length).
     work = np.empty((4, max(nx, ny)))
     q = work[0, :nx]
     peak = work[1, :ny]
