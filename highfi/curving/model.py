@@ -73,7 +73,8 @@ from highfi.kalker import kalker_coefficients_scalar
 
 __all__ = ["CurvingParameters", "curving_parameters", "GeometryTable", "geometry_table",
            "ContactWork", "contact_work", "STATE_FIELDS", "wheelset_state", "POINT_FIELDS",
-           "GAUGE_BAND_RAD", "gauge_weight", "creepages", "wheel_contact_forces", "residual"]
+           "GAUGE_BAND_RAD", "gauge_weight", "creepages", "wheel_contact_forces", "own_forces",
+           "suspension_forces", "residual_scale", "residual"]
 
 #: Half width of the transition from rail-top to gauge-face friction [rad].
 GAUGE_BAND_RAD = 0.1
@@ -514,9 +515,10 @@ def _share_load(row_side, present, compliance, vertical_share, wheel_load):
     loaded point is solved in closed form, two by Newton's method from the
     first point's own solution (above the root, so the iterates fall
     monotonically onto it), each step kept inside a bracket and replaced by
-    bisection where it would leave it; the bisection of the bracket alone
-    took 60 halvings of four transcendental calls each, most of a
-    residual's time.  Converged to rounding (relative 1e-15 in the load).
+    bisection where it would leave it (bisection alone needs about 60
+    halvings of four transcendental calls each, more than the rest of a
+    wheel's contact forces).  Converged to rounding (relative 1e-15 in the
+    load).
     """
     loads = np.zeros(2)
     gap = np.zeros(2)
