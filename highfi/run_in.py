@@ -10,8 +10,22 @@ engineer measures on rails in service, and the ones the field envelope of
 :func:`run_in_rails` gives that state: the high and the low rail after
 ``scenario.run_in_mgt`` of the scenario's own traffic (its vehicle, wheel
 population, contact scatter, friction and lubrication), worn step by step
-from the new rail by :func:`highfi.evolve` with its default steps and
-smoothing.
+from the new rail by :func:`highfi.evolve` with its default smoothing and
+steps of at most :data:`RUN_IN_STEP_DEPTH_MM`.
+
+Step depth
+----------
+Each step of the evolution removes its wear at once (an explicit step), so
+the rates of consecutive steps carry an error that swings with the step's
+depth.  Passenger traffic in R1100 (QN1 scatter, the fleet's wheels, the
+field set), the last step rates of a 1 MGT run-in: 0.150-0.176
+mm/MGT (+-10 %) at :func:`highfi.evolve`'s 0.1 mm per step, 0.154-0.170
+(+-5 %) at 0.05 mm and 0.153-0.159 (+-2 %) at 0.025 mm: first-order
+convergence.  At 0.1 mm the rails a run-in ends on hang on the last
+step's swing: equilibria equal to within the solver's tolerance took
+them from 0.139 to 0.168 mm/MGT.  The run-in therefore steps 0.025 mm:
+four times the steps where wear is slow; flanging rails, whose run-in
+already takes the :data:`RUN_IN_MAX_STEPS` allowed, are not slowed.
 
 A run-in costs one simulation per traffic step (a few seconds to a minute),
 so each result is cached: in the process (the last :data:`MEMORY_ENTRIES`
@@ -46,13 +60,13 @@ import numpy as np
 
 from highfi.assumptions import ModelAssumptions
 from highfi.damage import DamageParameters
-from highfi.evolution import (MAX_STEP_DEPTH_MM, MAX_WEAR_PER_STEP_MM, SMOOTHING_KERNEL,
-                              SMOOTHING_MM, StepTooDeepError, evolve)
+from highfi.evolution import (MAX_WEAR_PER_STEP_MM, SMOOTHING_KERNEL, SMOOTHING_MM,
+                              StepTooDeepError, evolve)
 from highfi.profiles import Profile
 from highfi.scenario import Scenario
 
 __all__ = ["run_in_rails", "run_in_key", "cache_folder", "MEMORY_ENTRIES", "RUN_IN_MAX_STEPS",
-           "CACHE_ENV"]
+           "RUN_IN_STEP_DEPTH_MM", "CACHE_ENV"]
 
 #: Environment variable naming the cache folder (``run_in`` is made inside it).
 CACHE_ENV = "MAGICWEAR_CACHE_DIR"
@@ -60,6 +74,10 @@ CACHE_ENV = "MAGICWEAR_CACHE_DIR"
 MEMORY_ENTRIES = 64
 #: Most traffic steps of one run-in (:func:`highfi.evolve`'s ``max_steps``).
 RUN_IN_MAX_STEPS = 100
+#: Deepest wear of one run-in step [mm] (:func:`highfi.evolve`'s
+#: ``max_step_depth_mm``; the module notes say why it is finer than the
+#: evolution's default).
+RUN_IN_STEP_DEPTH_MM = 0.025
 _PACKAGE = Path(__file__).resolve().parent
 _memory: dict[str, tuple[Profile, Profile]] = {}
 
@@ -90,7 +108,7 @@ def run_in_key(scenario: Scenario, params: DamageParameters, assumptions: ModelA
     mix = None if wheel_mix is None else sorted((str(k), float(v)) for k, v in wheel_mix.items())
     condition = {"scenario": inputs, "params": asdict(params), "assumptions": asdict(assumptions),
                  "wheel_mix": mix,
-                 "evolution": [MAX_STEP_DEPTH_MM, SMOOTHING_MM, SMOOTHING_KERNEL,
+                 "evolution": [RUN_IN_STEP_DEPTH_MM, SMOOTHING_MM, SMOOTHING_KERNEL,
                                RUN_IN_MAX_STEPS],
                  "source": _source_digest()}
     text = json.dumps(condition, sort_keys=True, default=repr)
@@ -208,7 +226,8 @@ def run_in_rails(scenario: Scenario, params: DamageParameters | None = None,
         return _remember(key, cached)
     try:
         run = evolve(replace(scenario, rail_state="new"), scenario.run_in_mgt, params, assumptions,
-                     max_steps=RUN_IN_MAX_STEPS, wheel_mix=wheel_mix)
+                     max_step_depth_mm=RUN_IN_STEP_DEPTH_MM, max_steps=RUN_IN_MAX_STEPS,
+                     wheel_mix=wheel_mix)
     except StepTooDeepError as error:
         raise ValueError(f"run-in over {scenario.run_in_mgt:g} MGT: step {error.step} of at "
                          f"most {RUN_IN_MAX_STEPS} would wear {error.depth_mm:.3g} mm deep "

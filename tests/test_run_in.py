@@ -10,7 +10,8 @@ import pytest
 
 from highfi import DamageParameters, Scenario, evolve, simulate
 from highfi import run_in as run_in_module
-from highfi.run_in import RUN_IN_MAX_STEPS, cache_folder, run_in_key, run_in_rails
+from highfi.run_in import (RUN_IN_MAX_STEPS, RUN_IN_STEP_DEPTH_MM, cache_folder, run_in_key,
+                           run_in_rails)
 from highfi.assumptions import ModelAssumptions
 
 #: Passenger traffic in a wide curve on one new wheel without scatter: a cheap run-in.
@@ -31,7 +32,7 @@ def _same_profile(a, b):
 def test_run_in_rails_are_the_evolution_s_last_rails(fresh_memory):
     scenario = Scenario(**WIDE)
     high, low = run_in_rails(scenario)
-    run = evolve(scenario, 0.5, max_steps=RUN_IN_MAX_STEPS)
+    run = evolve(scenario, 0.5, max_step_depth_mm=RUN_IN_STEP_DEPTH_MM, max_steps=RUN_IN_MAX_STEPS)
     assert run.steps["MGT_end"].iloc[-1] == pytest.approx(0.5)
     _, evolved_high, evolved_low = run.profiles[-1]
     assert _same_profile(high, evolved_high) and _same_profile(low, evolved_low)
