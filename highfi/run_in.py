@@ -23,11 +23,12 @@ mm/MGT (+-10 %) at :func:`highfi.evolve`'s 0.1 mm per step, 0.154-0.170
 (+-5 %) at 0.05 mm and 0.153-0.159 (+-2 %) at 0.025 mm: first-order
 convergence.  At 0.1 mm the rails a run-in ends on hang on the last
 step's swing: equilibria equal to within the solver's tolerance took
-them from 0.139 to 0.168 mm/MGT.  The run-in therefore steps 0.025 mm:
-four times the steps where wear is slow; flanging rails, whose run-in
-already takes the :data:`RUN_IN_MAX_STEPS` allowed, are not slowed.
+them from 0.139 to 0.168 mm/MGT, at 0.025 mm to 0.15263 and 0.15264.
+The run-in therefore steps 0.025 mm: up to four times the steps, within
+the :data:`RUN_IN_MAX_STEPS` allowed (a run-in of 1 MGT in R700-924 m
+takes about 21 s instead of 5 s, in R300 23-36 s instead of 7-22 s).
 
-A run-in costs one simulation per traffic step (a few seconds to a minute),
+A run-in costs one simulation per traffic step (tens of seconds),
 so each result is cached: in the process (the last :data:`MEMORY_ENTRIES`
 conditions) and on disk, one JSON file per condition under
 ``$MAGICWEAR_CACHE_DIR/run_in`` (default ``~/.cache/magicwear/run_in``).  A
