@@ -55,7 +55,7 @@ from highfi.constants import STEEL_POISSON_RATIO, STEEL_SHEAR_MODULUS_PA
 from highfi.kalker import kalker_coefficients, kalker_coefficients_scalar
 
 __all__ = ["FastsimResult", "CELL_FIELDS", "fastsim", "fastsim_on_strips", "fastsim_kernel",
-           "fastsim_strips_kernel", "flexibilities", "kalker_coefficients",
+           "fastsim_strips_kernel", "flexibilities", "flexibilities_kernel", "kalker_coefficients",
            "check_inputs", "BOUND_CODES", "BOUND_PARABOLIC", "BOUND_ELLIPTIC"]
 
 BOUND_PARABOLIC = 0
@@ -162,6 +162,7 @@ class FastsimResult:
         return np.hypot(self.slip_x, self.slip_y) * speed_m_per_s
 
 
+@njit(cache=True)
 def flexibilities(a: float, b: float, G: float, C11: float, C22: float, C23: float):
     """FASTSIM's flexibilities ``(L1, L2, L3)`` [m/Pa].
 
@@ -443,19 +444,22 @@ def fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1,
 
 
 @njit(cache=True)
-def _flexibilities(a, b, G, nu):
-    """Kalker's coefficients at ``a/b`` and the three flexibilities (compiled)."""
-    c = np.empty(3)
-    kalker_coefficients_scalar(a / b, nu, c)
-    return (8.0 * a / (3.0 * G * c[0]), 8.0 * a / (3.0 * G * c[1]),
-            np.pi * a * np.sqrt(a / b) / (4.0 * G * c[2]))
+def flexibilities_kernel(a, b, G, nu, coeff):
+    """Kalker's flexibilities ``L1, L2, L3`` [m/Pa] of an ellipse (compiled).
+
+    ``coeff`` (shape ``(3,)``) receives Kalker's ``C11, C22, C23`` at
+    Poisson's ratio ``nu`` and ``a/b`` (:func:`flexibilities` gives the
+    rest).
+    """
+    kalker_coefficients_scalar(a / b, nu, coeff)
+    return flexibilities(a, b, G, coeff[0], coeff[1], coeff[2])
 
 
 @njit(cache=True)
 def _solve_strips(strip_y, half, amplitude, dy, a, b, N, mu, xi, eta, phi, G, nu, bound, dx,
                   fields):
     """Flexibilities of the equivalent ellipse and the strip kernel in one compiled call."""
-    L1, L2, L3 = _flexibilities(a, b, G, nu)
+    L1, L2, L3 = flexibilities_kernel(a, b, G, nu, np.empty(3))
     return fastsim_strips_kernel(strip_y, half, amplitude, dy, N, mu, xi, eta, phi, L1, L2, L3,
                                  bound, fields[0], fields[1], dx, fields[2], fields[3],
                                  fields[4], fields[5], fields[6])
@@ -469,7 +473,7 @@ def _solve(a, b, N, mu, xi, eta, phi, G, nu, bound, dx, fields):
     in the kernel's layout: one block allocated by the caller instead of seven
     arrays boxed one by one.
     """
-    L1, L2, L3 = _flexibilities(a, b, G, nu)
+    L1, L2, L3 = flexibilities_kernel(a, b, G, nu, np.empty(3))
     return fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, bound, fields[0],
                           fields[1], dx, fields[2], fields[3], fields[4], fields[5],
                           fields[6])

@@ -98,9 +98,11 @@ SEPARATION_COLUMN = len(FIELDS)
 #: Two contact points of neighbouring grid shifts are the same point when their
 #: positions on the wheel differ by less than this [mm].
 MATCH_TOLERANCE_MM = 1.0
-#: Gap towards which a point present at only one of two neighbouring grid
-#: shifts opens between them [mm]: more than any elastic approach.
+#: Gap by which a point present at only one of two neighbouring grid shifts
+#: opens between them [mm]: more than any elastic approach.
 FADE_GAP_MM = 0.5
+#: Where a candidate point of :func:`blend_rows` comes from: both rows, or one.
+_IN_BOTH, _ONLY_A, _ONLY_B = 0, 1, 2
 # Roll angles searched [rad]; a wheelset on its rails rolls by a few mrad.
 _ROLL_LIMIT = 0.05
 _ROLL_ITERATIONS = 80
@@ -235,14 +237,19 @@ def blend_rows(row_a, row_b, t, out):
     The points of the two rows are matched by their position on the wheel
     (within :data:`MATCH_TOLERANCE_MM`), not by their label, and matched
     points are interpolated linearly.  A point found in only one row keeps
-    its geometry while its gap opens linearly to :data:`FADE_GAP_MM`
+    its geometry while its gap opens linearly by :data:`FADE_GAP_MM`
     towards the row where it is absent, so the load it carries fades out
     continuously and a contact jump becomes a short two-point transition.
-    Of more than two candidates the two with the smallest gaps are kept; the
+    The points of one row open alike, keeping the differences of their
+    gaps (opening each to the same gap instead loaded a point that its own
+    row leaves unloaded, such as the tread beside a flange-root contact).
+    Where the two rows hold more than two points between them, the contact
+    migrates along the wheel through them (:func:`_migrate`); the
     tread-side point comes first, as in the table.
     """
     nf = row_a.shape[2]
     candidates = np.empty((4, nf))
+    origin = np.empty(4, dtype=np.int64)
     for s in range(2):
         count = 0
         used = np.zeros(2, dtype=np.bool_)
@@ -259,24 +266,22 @@ def blend_rows(row_a, row_b, t, out):
                         best_distance = d
             if best >= 0:
                 used[best] = True
+                origin[count] = _IN_BOTH
                 for f in range(nf):
                     candidates[count, f] = (1.0 - t) * row_a[s, p, f] + t * row_b[s, best, f]
             else:
+                origin[count] = _ONLY_A
                 candidates[count, :] = row_a[s, p, :]
-                candidates[count, _GAP] += t * (FADE_GAP_MM - candidates[count, _GAP])
+                candidates[count, _GAP] += t * FADE_GAP_MM
             count += 1
         for q in range(2):
             if row_b[s, q, 0] > 0 and not used[q]:
+                origin[count] = _ONLY_B
                 candidates[count, :] = row_b[s, q, :]
-                candidates[count, _GAP] += (1.0 - t) * (FADE_GAP_MM - candidates[count, _GAP])
+                candidates[count, _GAP] += (1.0 - t) * FADE_GAP_MM
                 count += 1
-        while count > 2:  # keep the two smallest gaps
-            worst = 0
-            for c in range(1, count):
-                if candidates[c, _GAP] > candidates[worst, _GAP]:
-                    worst = c
-            candidates[worst, :] = candidates[count - 1, :]
-            count -= 1
+        if count > 2:
+            count = _migrate(candidates, origin, count, t)
         first = 1 if count == 2 and candidates[1, _WHEEL_Y] > candidates[0, _WHEEL_Y] else 0
         for p in range(count):
             out[s, p, :] = candidates[(first + p) % count, :]
@@ -284,6 +289,70 @@ def blend_rows(row_a, row_b, t, out):
             out[s, p, 0] = 0.0
             for f in range(1, nf):
                 out[s, p, f] = np.nan
+
+
+@njit(cache=True)
+def _mean_wheel_y(candidates, origin, count, kind):
+    total = 0.0
+    n = 0
+    for c in range(count):
+        if origin[c] == kind:
+            total += candidates[c, _WHEEL_Y]
+            n += 1
+    return total / n
+
+
+@njit(cache=True)
+def _migrate(candidates, origin, count, t):
+    """The two points kept of three or four between two rows (in place); returns 2.
+
+    The candidates are put in the order the contact takes along the wheel:
+    the points of row ``a`` only, the farther from row ``b``'s first, a
+    point of both rows, then the points of row ``b`` only, the nearer to
+    row ``a``'s first.  Of ``n`` candidates, ``P[j]`` and ``P[j + 1]`` are
+    kept for ``t`` in ``[j, j + 1] / (n - 1)``; each point is opened, on top
+    of its fade, towards the ends of the time it is kept, linearly from the
+    middle of its time to its ends (not at ``t = 0`` or 1, where it stands
+    in its row), until it stands :data:`FADE_GAP_MM` above the other kept
+    point.  A point therefore carries no load when it is exchanged, and the
+    forces stay continuous while the contact jumps (the tread, the flange
+    root and the flank of a thin flange; across a crown-worn head).
+    """
+    n = count
+    order = np.empty(n, dtype=np.int64)
+    key = np.empty(n)
+    has_a = False
+    has_b = False
+    for c in range(n):
+        has_a |= origin[c] == _ONLY_A
+        has_b |= origin[c] == _ONLY_B
+    a_y = _mean_wheel_y(candidates, origin, n, _ONLY_A) if has_a else 0.0
+    b_y = _mean_wheel_y(candidates, origin, n, _ONLY_B) if has_b else 0.0
+    for c in range(n):
+        if origin[c] == _ONLY_A:   # first, the farther from row b first
+            key[c] = -1e6 - (abs(candidates[c, _WHEEL_Y] - b_y) if has_b else 0.0)
+        elif origin[c] == _IN_BOTH:
+            key[c] = 0.0
+        else:                      # last, the nearer to row a first
+            key[c] = 1e6 + (abs(candidates[c, _WHEEL_Y] - a_y) if has_a else 0.0)
+    order[:] = np.argsort(key)
+    h = 1.0 / (n - 1)
+    j = min(int(t / h), n - 2)
+    kept = np.empty((2, candidates.shape[1]))
+    for m in range(2):
+        kept[m, :] = candidates[order[j + m], :]
+    base = (kept[0, _GAP], kept[1, _GAP])
+    for m in range(2):
+        centre = (j + m) * h
+        weight = 0.0
+        if t < centre and centre - h > 1e-12:
+            weight = min(1.0, (centre - t) / h)
+        elif t > centre and centre + h < 1.0 - 1e-12:
+            weight = min(1.0, (t - centre) / h)
+        # Opened to FADE_GAP_MM above the other kept point where it is exchanged.
+        kept[m, _GAP] += weight * (FADE_GAP_MM + max(0.0, base[1 - m] - base[m]))
+    candidates[:2, :] = kept
+    return 2
 
 
 @njit(cache=True)

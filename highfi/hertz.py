@@ -39,7 +39,8 @@ from scipy.special import ellipe, ellipk
 from highfi.constants import STEEL_POISSON_RATIO, STEEL_YOUNGS_MODULUS_PA
 
 __all__ = ["HertzContact", "hertz_ellipse", "combined_modulus", "eccentricity_squared",
-           "relative_curvatures", "MIN_RELATIVE_CURVATURE", "hertz_kernel", "HERTZ_TABLE",
+           "relative_curvatures", "relative_curvatures_scalar", "MIN_RELATIVE_CURVATURE",
+           "hertz_kernel", "HERTZ_TABLE",
            "HERTZ_TABLE_STEP"]
 
 # Below this value of m = e**2 the Hertz ratio is evaluated by its series in m,
@@ -277,6 +278,15 @@ def relative_curvatures(contact_angle_rad, rolling_radius_m, curvature_wheel_per
                + np.asarray(curvature_rail_per_m, dtype=float))
     conformal = (A < min_curvature) | (B < min_curvature)
     return np.maximum(A, min_curvature), np.maximum(B, min_curvature), conformal
+
+
+@njit(cache=True)
+def relative_curvatures_scalar(contact_angle_rad, rolling_radius_m, curvature_wheel_per_m,
+                               curvature_rail_per_m):
+    """:func:`relative_curvatures` of one contact (compiled): ``(A, B)`` [1/m], clamped."""
+    A = max(0.5 * math.cos(contact_angle_rad) / rolling_radius_m, MIN_RELATIVE_CURVATURE)
+    B = max(0.5 * (curvature_wheel_per_m + curvature_rail_per_m), MIN_RELATIVE_CURVATURE)
+    return A, B
 
 
 # --- Compiled Hertz for the curving solver ---------------------------------

@@ -42,8 +42,15 @@ from highfi.curving import POINT_FIELDS, gauge_weight
 from highfi.damage import (DamageParameters, PassageDamage, archard_wear, crack_depth_mm,
                            energy_index_N, fatigue_crack_growth_mm, fi_surf, hardness_pa,
                            lubrication_factor, tgamma, traffic_rates, wlrm_damage)
+from highfi.damage.archard import jendel_table
+from highfi.geometry import FIELDS
+from highfi.patch_wear import hertz_patches_wear
 
 __all__ = ["patches_damage", "RailDamage", "wheel_results", "RAIL_GRID_MM"]
+
+#: The contact-geometry fields that Hertz's curvatures are built from.
+_CURVATURE_FIELDS = ("contact_angle_rad", "rolling_radius_m", "curvature_wheel_per_m",
+                     "curvature_rail_per_m")
 
 #: Lateral grid of the rail profile on which wear depth is accumulated [mm].
 RAIL_GRID_MM = np.arange(-60.0, 60.0001, 0.5)
@@ -74,13 +81,43 @@ def _strip_load_share(patch) -> np.ndarray:
     return loads / peak if peak > 0.0 else loads
 
 
+def _patches_one_by_one(scenario, fields, geometry_points, hardness, params):
+    """Each point's patch through :func:`highfi.contact.contact_patch` and
+    :func:`highfi.damage.archard_wear`: any normal and tangential model."""
+    solved = []
+    for f, geometry_point in zip(fields, geometry_points):
+        patch, _ = contact_patch(geometry_point, f["normal_force_N"], f["mu"], f["xi"], f["eta"],
+                                 f["phi_per_m"], normal=scenario.normal, bound="elliptic",
+                                 tangential=scenario.tangential)
+        wear = archard_wear(patch, scenario.speed_m_per_s, hardness, "dry", params)
+        solved.append((patch.a, patch.b, patch.Fx, patch.Fy, wear.depth_per_strip_m,
+                       wear.strip_y_m, wear.area_mm2, _strip_load_share(patch)))
+    return solved
+
+
+def _hertz_patches(scenario, fields, geometry_points, hardness, params):
+    """The same for Hertz's ellipse and FASTSIM, all points in one compiled call
+    (:func:`highfi.patch_wear.hertz_patches_wear`)."""
+    geometry = np.array([[point[FIELDS.index(name)] for name in _CURVATURE_FIELDS]
+                         for point in geometry_points])
+    loads, friction = (np.array([f[name] for f in fields]) for name in ("normal_force_N", "mu"))
+    creep = np.array([[f["xi"], f["eta"], f["phi_per_m"]] for f in fields])
+    wear = hertz_patches_wear(geometry, loads, friction, creep, scenario.speed_m_per_s, hardness,
+                              jendel_table(params, "dry"))
+    area = wear.area_mm2
+    return [(wear.a[n], wear.b[n], wear.Fx[n], wear.Fy[n], wear.depth_m[n], wear.strip_y_m[n],
+             area[n], wear.load_share[n]) for n in range(loads.size)]
+
+
 def patches_damage(scenario, points, geometry_points, params: DamageParameters,
                    assumptions: ModelAssumptions, grade_factor: float) -> list[dict]:
     """Fine-grid contact solutions and the damage models for the loaded points of one state.
 
     Each point's patch is solved on the fine grid and worn (Archard with
-    Jendel's map) one by one; the models of one number per patch (T-gamma,
-    FI_surf, WLRM damage, crack growth) run once over all the points.
+    Jendel's map): with Hertz's ellipse and FASTSIM (the default models)
+    all the points in one compiled call, with other models point by point.
+    The models of one number per patch (T-gamma, FI_surf, WLRM damage,
+    crack growth) run once over all the points.
 
     Parameters
     ----------
@@ -108,28 +145,26 @@ def patches_damage(scenario, points, geometry_points, params: DamageParameters,
     if not points:
         return []
     hardness = hardness_pa(scenario.hardness_HB)
-    records, patches = [], []
-    for point, geometry_point in zip(points, geometry_points):
-        f = dict(zip(POINT_FIELDS, point))
-        patch, _ = contact_patch(geometry_point, f["normal_force_N"], f["mu"], f["xi"], f["eta"],
-                                 f["phi_per_m"], normal=scenario.normal, bound="elliptic",
-                                 tangential=scenario.tangential)
+    fields = [dict(zip(POINT_FIELDS, point)) for point in points]
+    solve = (_hertz_patches if (scenario.normal, scenario.tangential) == ("hertz", "fastsim")
+             else _patches_one_by_one)
+    solved = solve(scenario, fields, geometry_points, hardness, params)
+    records = []
+    for f, (_, _, _, _, depth_m, strip_y_m, area_mm2, share) in zip(fields, solved):
         # Lubrication scales every wear coefficient of the map alike.
-        wear = archard_wear(patch, scenario.speed_m_per_s, hardness, "dry", params)
         factor = _wear_factor(scenario, f["contact_angle_rad"], params, assumptions)
-        patches.append(patch)
         records.append({
-            "wear_area_mm2": wear.area_mm2 * factor,
+            "wear_area_mm2": area_mm2 * factor,
             # Strip centres on the rail profile's lateral axis [mm].
             "rail_y_mm": f["rail_contact_y_mm"]
-            + wear.strip_y_m * 1e3 * math.cos(f["contact_angle_rad"]),
-            "depth_mm": wear.depth_per_strip_m * 1e3 * factor,
+            + strip_y_m * 1e3 * math.cos(f["contact_angle_rad"]),
+            "depth_mm": depth_m * 1e3 * factor,
             # Each strip's share of the patch's most loaded strip [-].
-            "load_share": _strip_load_share(patch),
+            "load_share": share,
             "contact_angle_rad": f["contact_angle_rad"],
         })
-    Fx, Fy, N, a, b, xi, eta = (np.array([getattr(p, name) for p in patches])
-                                for name in ("Fx", "Fy", "N", "a", "b", "xi", "eta"))
+    a, b, Fx, Fy = (np.array([row[k] for row in solved]) for k in range(4))
+    N, xi, eta = (np.array([f[name] for f in fields]) for name in ("normal_force_N", "xi", "eta"))
     tgammas = tgamma(Fx, Fy, xi, eta)
     fis = fi_surf(Fx, Fy, N, a, b, hardness_HB=scenario.hardness_HB, params=params)
     damage = wlrm_damage(tgammas, params, grade_factor=grade_factor)

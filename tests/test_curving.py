@@ -12,13 +12,15 @@ from numba.core.registry import CPUDispatcher
 import highfi.curving.model as model
 import highfi.curving.solver as solver
 from highfi.assumptions import ModelAssumptions
-from highfi.curving import (POINT_FIELDS, CurvingParameters, contact_work, curving_parameters,
-                            equilibrium, geometry_table, initial_state, residual, solve_curving)
+from highfi.curving import (CONVERGED_RESIDUAL, POINT_FIELDS, CurvingParameters, contact_work,
+                            curving_parameters, equilibrium, geometry_table, initial_state,
+                            residual, solve_curving)
 from highfi.curving_inputs import scenario_curving_parameters
 from highfi.geometry import FIELDS
 from highfi.scenario import Scenario
 from highfi.scenario_geometry import scenario_geometry
 from highfi.vehicle import preset
+from highfi.wheel_population import wheel_states
 
 
 @pytest.fixture(scope="module")
@@ -179,3 +181,26 @@ def test_jacobian_by_pairs_of_columns_is_the_plain_forward_difference(curve):
     np.testing.assert_array_equal(yaw_and_spin[:, [0, 3]], 0.0)
     np.testing.assert_allclose(yaw_and_spin[:, [1, 2, 4, 5]], J[:, [1, 2, 4, 5]], rtol=1e-12,
                                atol=1e-12 * np.abs(J).max())
+
+
+@pytest.mark.parametrize("radius_m", [600.25, 650.25])
+def test_a_thin_flange_finds_its_equilibrium_in_the_contact_jump(radius_m):
+    """S1002 worn to a 31 mm flange in a passenger bogie at R 600-650 m (70 mm of
+    deficiency): the leading wheel's contact jumps from the flange root to the
+    flank between the grid shifts 7.6 and 7.7 mm, and the equilibrium lies in
+    that jump.  It
+    converges in a few tens of iterations (before the blend between the two
+    grid shifts let the contact migrate along the wheel, 490 and 705
+    iterations, stuck at residuals of 1.7e-2 and 2.2e-4)."""
+    scenario = Scenario(vehicle="passenger", radius_m=radius_m, cant_mm=80.0,
+                        speed_kmh=math.sqrt(150.0 * radius_m / 11.8), friction=0.4)
+    wheel = next(w for w in wheel_states("passenger", "S1002", "fleet", None)
+                 if w.flange_thickness_mm == 31.0)
+    geometry = scenario_geometry(scenario, preset("passenger").wheel_radius_m, wheel)
+    X, points, iterations, residual = solve_curving(
+        scenario_curving_parameters(scenario, ModelAssumptions()), geometry)
+    assert residual < CONVERGED_RESIDUAL and iterations < 60
+    assert 7.6 < X[0] * 1e3 < 7.7
+    angle = POINT_FIELDS.index("contact_angle_rad")
+    # The leading high-rail wheel on its flange root (0.43 rad) or flank (1.22 rad).
+    assert max(points[0, 0, k, angle] for k in range(2) if points[0, 0, k, 0] > 0) > 0.4

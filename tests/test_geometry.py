@@ -7,7 +7,7 @@ import pytest
 
 from highfi.constants import (BACK_TO_BACK_MM, NOMINAL_WHEEL_RADIUS_M,
                               TAPE_CIRCLE_FROM_FLANGE_BACK_MM)
-from highfi.geometry import FIELDS, contact_geometry, contact_table
+from highfi.geometry import FADE_GAP_MM, FIELDS, blend_rows, contact_geometry, contact_table
 from highfi.profiles import Profile, measured, standard
 
 
@@ -148,3 +148,41 @@ def test_bad_inputs():
         contact_geometry(wheel, rail, gage=1435)
     with pytest.raises(ValueError, match="uniform"):
         contact_geometry(wheel, rail, shifts_mm=[0.0, 0.3, 0.4])
+
+
+def test_a_contact_jump_migrates_along_the_wheel_without_loading_a_leaving_point():
+    """Tread and flange root at one grid shift, the flange flank alone at the next
+    (the jump of a thin flange, S1002 at Sd 31 mm in R600-650).  Between them the
+    root carries through, opening as the rows fade; the tread leaves in the first
+    half and the flank comes in in the second, each FADE_GAP_MM above the root
+    where they trade places, so neither carries load there; the carrying gap has
+    no jump."""
+    nf = len(FIELDS) + 2
+    a, b = np.full((2, 2, nf), np.nan), np.full((2, 2, nf), np.nan)
+    a[:, :, 0] = 0.0
+    b[:, :, 0] = 0.0
+    wheel_y, gap = FIELDS.index("wheel_contact_y_mm"), FIELDS.index("gap_mm")
+    for row, point, y, g in ((a, 0, -21.0, 0.096), (a, 1, -31.3, 0.0), (b, 0, -39.9, 0.0)):
+        row[0, point, 0], row[0, point, wheel_y], row[0, point, gap] = 1.0, y, g
+    a[1], b[1] = a[0], a[0]
+    out = np.empty_like(a)
+    ts = np.linspace(0.0, 1.0, 2001)
+    kept_gaps = []
+    for t in ts:
+        blend_rows(a, b, t, out)
+        kept = {round(out[0, p, wheel_y], 1): out[0, p, gap] for p in range(2) if out[0, p, 0] > 0}
+        fade = t * FADE_GAP_MM
+        if t < 0.5:   # the tread, 0.096 mm above the root in its row, leaves
+            assert kept == pytest.approx({-31.3: fade, -21.0: 0.096 + fade + 2 * fade})
+        elif t > 0.5:   # the flank comes in, from FADE_GAP_MM above the root
+            flank = (1.0 - t) * FADE_GAP_MM
+            opened = 2 * (1.0 - t) * (FADE_GAP_MM + fade - flank)
+            assert kept == pytest.approx({-31.3: fade, -39.9: flank + opened})
+        kept_gaps.append(sorted(kept.values()))
+    kept_gaps = np.array(kept_gaps)
+    # The carrying point's gap has no jump; where the leaving and the coming point
+    # trade places both stand more than the elastic approach of a second point
+    # (0.1 mm, the table's max_gap) above it, so neither carries load.
+    assert np.max(np.abs(np.diff(kept_gaps[:, 0]))) <= 5 * FADE_GAP_MM * (ts[1] - ts[0]) + 1e-12
+    near = np.abs(ts - 0.5) < 0.01
+    assert np.all(kept_gaps[near, 1] - kept_gaps[near, 0] > 0.1)

@@ -66,10 +66,9 @@ import numpy as np
 from numba import njit
 
 from highfi.constants import GRAVITY_M_PER_S2, TRACK_BASE_M
-from highfi.fastsim import BOUND_PARABOLIC, fastsim_kernel
+from highfi.fastsim import BOUND_PARABOLIC, fastsim_kernel, flexibilities_kernel
 from highfi.geometry import interpolate_row
-from highfi.hertz import HERTZ_TABLE, HERTZ_TABLE_STEP, hertz_kernel
-from highfi.kalker import kalker_coefficients_scalar
+from highfi.hertz import HERTZ_TABLE, HERTZ_TABLE_STEP, hertz_kernel, relative_curvatures_scalar
 
 __all__ = ["CurvingParameters", "curving_parameters", "GeometryTable", "geometry_table",
            "ContactWork", "contact_work", "STATE_FIELDS", "wheelset_state", "POINT_FIELDS",
@@ -245,7 +244,6 @@ POINT_FIELDS = ("loaded", "normal_force_N", "a_m", "b_m", "p0_Pa", "contact_angl
 # Geometry table field indices (highfi.geometry.FIELDS).
 _G_PRESENT, _G_GAP, _G_ANGLE, _G_RADIUS, _G_RAILY, _G_WHEELY, _G_KW, _G_KR = range(8)
 
-_MIN_CURVATURE = 0.1  # conformal clamp [1/m], as highfi.hertz.MIN_RELATIVE_CURVATURE
 _WALL_STIFFNESS = 1e9  # N/m: pushes an iterate back inside the geometry table
 #: Moment arm of the yaw residual's scale (force / axle load, moment / (axle
 #: load x this arm), torque / (axle load x wheel radius)) [m].
@@ -355,13 +353,6 @@ def creepages(side_sign, shift_m, yaw_rad, spin_w, rolling_radius_m, r0_m, later
 
 
 @njit(cache=True)
-def _flexibilities(a, b, G, nu, coeff):
-    kalker_coefficients_scalar(a / b, nu, coeff)
-    return (8.0 * a / (3.0 * G * coeff[0]), 8.0 * a / (3.0 * G * coeff[1]),
-            math.pi * a * math.sqrt(a / b) / (4.0 * G * coeff[2]))
-
-
-@njit(cache=True)
 def wheel_contact_forces(P, row_side, sign, shift_m, yaw, spin_w, wheel_load, work, out):
     """Contact forces of one wheel: load sharing, Hertz and FASTSIM per point.
 
@@ -443,10 +434,8 @@ def wheel_contact_forces(P, row_side, sign, shift_m, yaw, spin_w, wheel_load, wo
         if row_side[k, _G_PRESENT] <= 0.0:
             continue
         present[k] = True
-        delta = row_side[k, _G_ANGLE]
-        r = row_side[k, _G_RADIUS]
-        A[k] = max(0.5 * math.cos(delta) / r, _MIN_CURVATURE)
-        B[k] = max(0.5 * (row_side[k, _G_KW] + row_side[k, _G_KR]), _MIN_CURVATURE)
+        A[k], B[k] = relative_curvatures_scalar(row_side[k, _G_ANGLE], row_side[k, _G_RADIUS],
+                                                row_side[k, _G_KW], row_side[k, _G_KR])
         compliance[k] = hertz_kernel(A[k], B[k], 1.0, e_star, htab, hstep)[3]
         vertical_share[k] = 0.0
     fy_total = 0.0
@@ -469,7 +458,7 @@ def wheel_contact_forces(P, row_side, sign, shift_m, yaw, spin_w, wheel_load, wo
                                      P.curvature_per_m)
             mu = P.mu_top + (P.mu_gauge - P.mu_top) * gauge_weight(delta, P.gauge_angle_rad)
             a, b, p0, _ = hertz_kernel(A[k], B[k], N, e_star, htab, hstep)
-            L1, L2, L3 = _flexibilities(a, b, P.G_Pa, P.nu, work.coeff)
+            L1, L2, L3 = flexibilities_kernel(a, b, P.G_Pa, P.nu, work.coeff)
             fx, fy, mz = fastsim_kernel(a, b, N, mu, xi, eta, phi, L1, L2, L3, BOUND_PARABOLIC,
                                         scratch[0], scratch[1], work.dx, scratch[2], scratch[3],
                                         scratch[4], scratch[5], scratch[6], False)

@@ -31,12 +31,17 @@ def _bad_mask(arr, lo, hi, lo_open, hi_open):
     return bad
 
 
+def _within(low, high, lo, hi, lo_open, hi_open) -> bool:
+    """Whether finite ``low <= high`` lie within the bounds (False for NaN or infinity)."""
+    return (math.isfinite(low) and math.isfinite(high)
+            and (lo is None or (low > lo if lo_open else low >= lo))
+            and (hi is None or (high < hi if hi_open else high <= hi)))
+
+
 def _checked_number(func, name, value, lo, hi, lo_open, hi_open, unit) -> float:
     """One plain number checked without building an array (the common case)."""
     number = float(value)
-    if not (math.isfinite(number)
-            and (lo is None or (number > lo if lo_open else number >= lo))
-            and (hi is None or (number < hi if hi_open else number <= hi))):
+    if not _within(number, number, lo, hi, lo_open, hi_open):
         raise ValueError(f"{func}: {name} must be {_allowed(lo, hi, lo_open, hi_open, unit)}, "
                          f"got {value!r}")
     return number
@@ -56,6 +61,8 @@ def real_array(func: str, name: str, value, lo=None, hi=None, *, lo_open=False,
     except (TypeError, ValueError):
         raise ValueError(f"{func}: {name} must be a real number or array of them, "
                          f"got {type(value).__name__}") from None
+    if arr.size and _within(float(arr.min()), float(arr.max()), lo, hi, lo_open, hi_open):
+        return arr   # the common case in two reductions (NaN fails them)
     bad = _bad_mask(arr, lo, hi, lo_open, hi_open)
     if np.any(bad):
         first = arr[bad].flat[0] if arr.ndim else arr.item()

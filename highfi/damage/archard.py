@@ -63,7 +63,8 @@ from highfi.damage.parameters import DamageParameters
 from highfi.damage.wear_profile import WearProfile, basis_of, check_patch, profile_from_depth
 from highfi.inputs import LUBRICATION_STATES
 
-__all__ = ["LUBRICATION", "lubrication_factor", "jendel_wear_coefficient", "archard_wear"]
+__all__ = ["LUBRICATION", "lubrication_factor", "jendel_wear_coefficient", "jendel_table",
+           "archard_wear"]
 
 #: Lubrication states (:data:`highfi.inputs.LUBRICATION_STATES`) and the
 #: ``DamageParameters`` field holding their factor (None: dry, factor 1).
@@ -103,7 +104,7 @@ def lubrication_factor(lubrication: str = "dry", params: DamageParameters | None
     return 1.0 if name is None else float(getattr(params or DamageParameters(), name))
 
 
-def _jendel_table(params: DamageParameters, lubrication: str) -> np.ndarray:
+def jendel_table(params: DamageParameters, lubrication: str) -> np.ndarray:
     """Jendel's map as the float array the kernels read, lubrication applied."""
     scale = lubrication_factor(lubrication, params) * params.field_wear_factor
     return np.array([params.jendel_k1 * scale, params.jendel_k2 * scale,
@@ -137,7 +138,7 @@ def _upper_weight(x, boundary, log_band, band):
 @njit(cache=True)
 def _jendel_k(p, v, hardness, table):
     """Jendel's wear coefficient for one cell, regions blended over their
-    boundary bands; ``table`` from ``_jendel_table``."""
+    boundary bands; ``table`` from ``jendel_table``."""
     # The two velocity bands do not overlap: past the second boundary's band
     # start, the first boundary's weight is 1.
     w = _upper_weight(v, table[6], table[8], table[11])
@@ -263,7 +264,7 @@ def jendel_wear_coefficient(p_Pa, v_slip_m_per_s, hardness_Pa, lubrication="dry"
     p = real_array(f, "p_Pa", p_Pa, 0.0, unit="Pa")
     v = real_array(f, "v_slip_m_per_s", v_slip_m_per_s, 0.0, unit="m/s")
     h = real_array(f, "hardness_Pa", hardness_Pa, *_H_RANGE, unit="Pa")
-    table = _jendel_table(params or DamageParameters(), lubrication)
+    table = jendel_table(params or DamageParameters(), lubrication)
     p, v, h = np.broadcast_arrays(p, v, h)
     out = np.empty(p.shape)
     _jendel_k_many(p.ravel(), v.ravel(), h.ravel(), table, out.reshape(-1))
@@ -336,7 +337,7 @@ def archard_wear(patch, speed_m_per_s, hardness_Pa, lubrication="dry",
     speed = real_scalar(f, "speed_m_per_s", speed_m_per_s, 0.0, 150.0, lo_open=True,
                         unit="m/s")
     hardness = real_scalar(f, "hardness_Pa", hardness_Pa, *_H_RANGE, unit="Pa")
-    table = _jendel_table(params or DamageParameters(), lubrication)
+    table = jendel_table(params or DamageParameters(), lubrication)
     depth = np.empty(patch.pressure.shape[0])
     archard_strip_depth(patch.pressure, patch.slip_x, patch.slip_y, patch.dx, speed, hardness,
                         table, depth)
