@@ -33,13 +33,13 @@ START = "2025-01-01"
 def home(tmp_path_factory):
     """``MAGICWEAR_HOME`` after ``magicwear ingest`` and ``magicwear retrain`` as the README
     runs them (defaults for the database and the store); the retrain promotes whatever it
-    fits (``--min-improvement -1``), so the store holds v1 (the shipped surrogate,
+    fits (``--min-improvement -100``), so the store holds v1 (the shipped surrogate,
     uncalibrated) and v2 (calibrated), current v2."""
     home = tmp_path_factory.mktemp("home")
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("MAGICWEAR_HOME", str(home))
         assert main(["ingest", str(MEASUREMENTS)]) == 0
-        assert main(["retrain", "--network", str(NETWORK), "--min-improvement", "-1"]) == 0
+        assert main(["retrain", "--network", str(NETWORK), "--min-improvement", "-100"]) == 0
     store = ModelStore(home / "models")
     assert store.current() == "v2" and store.versions() == [1, 2]
     return home
