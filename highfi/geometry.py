@@ -293,6 +293,7 @@ def blend_rows(row_a, row_b, t, out):
 
 @njit(cache=True)
 def _mean_wheel_y(candidates, origin, count, kind):
+    """Mean position on the wheel [mm] of the candidates from ``kind``."""
     total = 0.0
     n = 0
     for c in range(count):
@@ -319,23 +320,19 @@ def _migrate(candidates, origin, count, t):
     root and the flank of a thin flange; across a crown-worn head).
     """
     n = count
-    order = np.empty(n, dtype=np.int64)
+    # More than two points between two rows of at most two each: both rows
+    # hold a point of their own.
+    a_y = _mean_wheel_y(candidates, origin, n, _ONLY_A)
+    b_y = _mean_wheel_y(candidates, origin, n, _ONLY_B)
     key = np.empty(n)
-    has_a = False
-    has_b = False
-    for c in range(n):
-        has_a |= origin[c] == _ONLY_A
-        has_b |= origin[c] == _ONLY_B
-    a_y = _mean_wheel_y(candidates, origin, n, _ONLY_A) if has_a else 0.0
-    b_y = _mean_wheel_y(candidates, origin, n, _ONLY_B) if has_b else 0.0
     for c in range(n):
         if origin[c] == _ONLY_A:   # first, the farther from row b first
-            key[c] = -1e6 - (abs(candidates[c, _WHEEL_Y] - b_y) if has_b else 0.0)
+            key[c] = -1e6 - abs(candidates[c, _WHEEL_Y] - b_y)
         elif origin[c] == _IN_BOTH:
             key[c] = 0.0
         else:                      # last, the nearer to row a first
-            key[c] = 1e6 + (abs(candidates[c, _WHEEL_Y] - a_y) if has_a else 0.0)
-    order[:] = np.argsort(key)
+            key[c] = 1e6 + abs(candidates[c, _WHEEL_Y] - a_y)
+    order = np.argsort(key)
     h = 1.0 / (n - 1)
     j = min(int(t / h), n - 2)
     kept = np.empty((2, candidates.shape[1]))
