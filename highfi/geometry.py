@@ -304,6 +304,30 @@ def _mean_wheel_y(candidates, origin, count, kind):
 
 
 @njit(cache=True)
+def _slide(candidates, origin, both, t):
+    """Keep the point of both rows and one point sliding from row a's own to row b's.
+
+    Where each row holds a point of its own on the same side of the point
+    they share, the two are one contact that moved farther along the wheel
+    than :data:`MATCH_TOLERANCE_MM` between the grid shifts (a tread contact
+    on a crown-worn head): it is interpolated, its fades taken off; returns 2.
+    """
+    a = 0
+    b = 0
+    for c in range(3):
+        if origin[c] == _ONLY_A:
+            a = c
+        elif origin[c] == _ONLY_B:
+            b = c
+    sliding = (1.0 - t) * candidates[a, :] + t * candidates[b, :]
+    sliding[_GAP] = ((1.0 - t) * (candidates[a, _GAP] - t * FADE_GAP_MM)
+                     + t * (candidates[b, _GAP] - (1.0 - t) * FADE_GAP_MM))
+    candidates[0, :] = candidates[both, :]
+    candidates[1, :] = sliding
+    return 2
+
+
+@njit(cache=True)
 def _migrate(candidates, origin, count, t):
     """The two points kept of three or four between two rows (in place); returns 2.
 
@@ -317,13 +341,24 @@ def _migrate(candidates, origin, count, t):
     in its row), until it stands :data:`FADE_GAP_MM` above the other kept
     point.  A point therefore carries no load when it is exchanged, and the
     forces stay continuous while the contact jumps (the tread, the flange
-    root and the flank of a thin flange; across a crown-worn head).
+    root and the flank of a thin flange; across a crown-worn head).  Of
+    three, where rows ``a`` and ``b`` each hold one of their own on the
+    same side of the point they share, the two are one sliding contact
+    instead (:func:`_slide`).
     """
     n = count
     # More than two points between two rows of at most two each: both rows
     # hold a point of their own.
     a_y = _mean_wheel_y(candidates, origin, n, _ONLY_A)
     b_y = _mean_wheel_y(candidates, origin, n, _ONLY_B)
+    if n == 3:
+        both = 0
+        for c in range(n):
+            if origin[c] == _IN_BOTH:
+                both = c
+        m_y = candidates[both, _WHEEL_Y]
+        if origin[both] == _IN_BOTH and (a_y - m_y) * (b_y - m_y) > 0.0:
+            return _slide(candidates, origin, both, t)
     key = np.empty(n)
     for c in range(n):
         if origin[c] == _ONLY_A:   # first, the farther from row b first

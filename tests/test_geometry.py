@@ -186,3 +186,23 @@ def test_a_contact_jump_migrates_along_the_wheel_without_loading_a_leaving_point
     assert np.max(np.abs(np.diff(kept_gaps[:, 0]))) <= 5 * FADE_GAP_MM * (ts[1] - ts[0]) + 1e-12
     near = np.abs(ts - 0.5) < 0.01
     assert np.all(kept_gaps[near, 1] - kept_gaps[near, 0] > 0.1)
+
+
+def test_a_tread_contact_sliding_past_the_match_tolerance_stays_one_point():
+    """Flange-root contact in both rows and a tread contact that moves 2 mm along the
+    wheel between them (a crown-worn head, passenger R428): the tread contact is one
+    point sliding between its two positions, with its gap interpolated, not a point
+    leaving and another arriving (which unloaded it in between)."""
+    nf = len(FIELDS) + 2
+    a, b = np.full((2, 2, nf), np.nan), np.full((2, 2, nf), np.nan)
+    wheel_y, gap = FIELDS.index("wheel_contact_y_mm"), FIELDS.index("gap_mm")
+    for row, ys, gaps in ((a, (-18.35, -28.98), (0.0627, 0.0)),
+                          (b, (-20.35, -29.22), (0.0837, 0.0))):
+        for point, (y, g) in enumerate(zip(ys, gaps)):
+            row[:, point, 0], row[:, point, wheel_y], row[:, point, gap] = 1.0, y, g
+    out = np.empty_like(a)
+    for t in np.linspace(0.0, 1.0, 11):
+        blend_rows(a, b, t, out)
+        kept = sorted((out[0, p, wheel_y], out[0, p, gap]) for p in range(2))
+        assert kept[0] == pytest.approx((-28.98 + t * (-29.22 + 28.98), 0.0))
+        assert kept[1] == pytest.approx((-18.35 - 2.0 * t, 0.0627 + t * (0.0837 - 0.0627)))
