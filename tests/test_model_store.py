@@ -90,10 +90,13 @@ def test_risk_with_the_store_model_and_with_a_version(store_model, model, networ
     shipped = curve_risk(network, model).set_index(["curve_id", "rail"]).sort_index()
     np.testing.assert_allclose(v1.natural_wear_mm_per_MGT, shipped.natural_wear_mm_per_MGT,
                                rtol=1e-9, atol=1e-10)
-    # v2 scales every natural wear rate by the fitted wear scale.
-    scale = load_model(store_model).calibration.wear_scale
-    assert scale != pytest.approx(1.0)
-    np.testing.assert_allclose(v2.natural_wear_mm_per_MGT, scale * v1.natural_wear_mm_per_MGT,
+    # v2 is a fitted calibration, not the identity, and scales every natural wear
+    # rate by its wear scale (which the fit through the surrogate may leave at 1).
+    calibration = load_model(store_model).calibration
+    assert calibration.value("fatigue_alpha_ei") != pytest.approx(
+        load_model(store_model / "v1").calibration.value("fatigue_alpha_ei"))
+    np.testing.assert_allclose(v2.natural_wear_mm_per_MGT,
+                               calibration.wear_scale * v1.natural_wear_mm_per_MGT,
                                rtol=1e-9, atol=1e-9)
 
 
