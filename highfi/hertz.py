@@ -40,8 +40,7 @@ from highfi.constants import STEEL_POISSON_RATIO, STEEL_YOUNGS_MODULUS_PA
 
 __all__ = ["HertzContact", "hertz_ellipse", "combined_modulus", "eccentricity_squared",
            "relative_curvatures", "relative_curvatures_scalar", "MIN_RELATIVE_CURVATURE",
-           "hertz_kernel", "HERTZ_TABLE",
-           "HERTZ_TABLE_STEP"]
+           "hertz_kernel", "HERTZ_TABLE", "HERTZ_TABLE_STEP"]
 
 # Below this value of m = e**2 the Hertz ratio is evaluated by its series in m,
 # because K - E and E/(1-m) - K both vanish like m and their quotient loses digits.

@@ -39,12 +39,16 @@ _E_STAR = combined_modulus()
 class PatchWear:
     """The fine-grid solution of many loaded points (arrays over the points).
 
+    :func:`hertz_patches_wear` gives it; :func:`highfi.rail_damage.patches_damage`
+    assembles the same from the point-by-point chain of the other models.
+
     Attributes
     ----------
     a, b : ndarray, shape (n,)
-        Hertz's semi-axes along x and laterally [m].
+        Semi-axes along x and laterally [m] (Hertz's, or the ellipse of the
+        same area and width of a non-Hertzian patch).
     Fx, Fy : ndarray, shape (n,)
-        FASTSIM's creep forces [N].
+        Creep forces [N].
     depth_m : ndarray, shape (n, ny)
         Archard wear depth of each lateral strip per passage [m].
     strip_y_m : ndarray, shape (n, ny)

@@ -44,7 +44,7 @@ from highfi.damage import (DamageParameters, PassageDamage, archard_wear, crack_
                            lubrication_factor, tgamma, traffic_rates, wlrm_damage)
 from highfi.damage.archard import jendel_table
 from highfi.geometry import FIELDS
-from highfi.patch_wear import hertz_patches_wear
+from highfi.patch_wear import PatchWear, hertz_patches_wear
 
 __all__ = ["patches_damage", "RailDamage", "wheel_results", "RAIL_GRID_MM"]
 
@@ -81,32 +81,33 @@ def _strip_load_share(patch) -> np.ndarray:
     return loads / peak if peak > 0.0 else loads
 
 
-def _patches_one_by_one(scenario, fields, geometry_points, hardness, params):
+def _patches_one_by_one(scenario, fields, geometry_points, hardness, params) -> PatchWear:
     """Each point's patch through :func:`highfi.contact.contact_patch` and
     :func:`highfi.damage.archard_wear`: any normal and tangential model."""
-    solved = []
+    patches, wears = [], []
     for f, geometry_point in zip(fields, geometry_points):
         patch, _ = contact_patch(geometry_point, f["normal_force_N"], f["mu"], f["xi"], f["eta"],
                                  f["phi_per_m"], normal=scenario.normal, bound="elliptic",
                                  tangential=scenario.tangential)
-        wear = archard_wear(patch, scenario.speed_m_per_s, hardness, "dry", params)
-        solved.append((patch.a, patch.b, patch.Fx, patch.Fy, wear.depth_per_strip_m,
-                       wear.strip_y_m, wear.area_mm2, _strip_load_share(patch)))
-    return solved
+        patches.append(patch)
+        wears.append(archard_wear(patch, scenario.speed_m_per_s, hardness, "dry", params))
+    a, b, Fx, Fy = (np.array([getattr(p, name) for p in patches])
+                    for name in ("a", "b", "Fx", "Fy"))
+    return PatchWear(a, b, Fx, Fy, np.array([w.depth_per_strip_m for w in wears]),
+                     np.array([w.strip_y_m for w in wears]),
+                     np.array([w.strip_width_m for w in wears]),
+                     np.array([_strip_load_share(p) for p in patches]))
 
 
-def _hertz_patches(scenario, fields, geometry_points, hardness, params):
+def _hertz_patches(scenario, fields, geometry_points, hardness, params) -> PatchWear:
     """The same for Hertz's ellipse and FASTSIM, all points in one compiled call
     (:func:`highfi.patch_wear.hertz_patches_wear`)."""
     geometry = np.array([[point[FIELDS.index(name)] for name in _CURVATURE_FIELDS]
                          for point in geometry_points])
     loads, friction = (np.array([f[name] for f in fields]) for name in ("normal_force_N", "mu"))
     creep = np.array([[f["xi"], f["eta"], f["phi_per_m"]] for f in fields])
-    wear = hertz_patches_wear(geometry, loads, friction, creep, scenario.speed_m_per_s, hardness,
+    return hertz_patches_wear(geometry, loads, friction, creep, scenario.speed_m_per_s, hardness,
                               jendel_table(params, "dry"))
-    area = wear.area_mm2
-    return [(wear.a[n], wear.b[n], wear.Fx[n], wear.Fy[n], wear.depth_m[n], wear.strip_y_m[n],
-             area[n], wear.load_share[n]) for n in range(loads.size)]
 
 
 def patches_damage(scenario, points, geometry_points, params: DamageParameters,
@@ -148,25 +149,26 @@ def patches_damage(scenario, points, geometry_points, params: DamageParameters,
     fields = [dict(zip(POINT_FIELDS, point)) for point in points]
     solve = (_hertz_patches if (scenario.normal, scenario.tangential) == ("hertz", "fastsim")
              else _patches_one_by_one)
-    solved = solve(scenario, fields, geometry_points, hardness, params)
+    wear = solve(scenario, fields, geometry_points, hardness, params)
+    area = wear.area_mm2
     records = []
-    for f, (_, _, _, _, depth_m, strip_y_m, area_mm2, share) in zip(fields, solved):
+    for n, f in enumerate(fields):
         # Lubrication scales every wear coefficient of the map alike.
         factor = _wear_factor(scenario, f["contact_angle_rad"], params, assumptions)
         records.append({
-            "wear_area_mm2": area_mm2 * factor,
+            "wear_area_mm2": area[n] * factor,
             # Strip centres on the rail profile's lateral axis [mm].
             "rail_y_mm": f["rail_contact_y_mm"]
-            + strip_y_m * 1e3 * math.cos(f["contact_angle_rad"]),
-            "depth_mm": depth_m * 1e3 * factor,
+            + wear.strip_y_m[n] * 1e3 * math.cos(f["contact_angle_rad"]),
+            "depth_mm": wear.depth_m[n] * 1e3 * factor,
             # Each strip's share of the patch's most loaded strip [-].
-            "load_share": share,
+            "load_share": wear.load_share[n],
             "contact_angle_rad": f["contact_angle_rad"],
         })
-    a, b, Fx, Fy = (np.array([row[k] for row in solved]) for k in range(4))
     N, xi, eta = (np.array([f[name] for f in fields]) for name in ("normal_force_N", "xi", "eta"))
-    tgammas = tgamma(Fx, Fy, xi, eta)
-    fis = fi_surf(Fx, Fy, N, a, b, hardness_HB=scenario.hardness_HB, params=params)
+    tgammas = tgamma(wear.Fx, wear.Fy, xi, eta)
+    fis = fi_surf(wear.Fx, wear.Fy, N, wear.a, wear.b, hardness_HB=scenario.hardness_HB,
+                  params=params)
     damage = wlrm_damage(tgammas, params, grade_factor=grade_factor)
     cracks = crack_depth_mm(fatigue_crack_growth_mm(energy_index_N(tgammas, params), "EI",
                                                     params), params=params)
