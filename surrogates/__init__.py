@@ -19,11 +19,15 @@ an ``in_domain`` flag per row.
 Validation: :func:`validate` (k-fold), :func:`held_out`, :func:`metrics`
 (R², RMSE, MAE, max error in the target's units, R² on the transformed
 scale, sign agreement of signed targets), :func:`learning_curve`,
-:func:`parity_plot`.
+:func:`learning_curve_plot`, :func:`parity_plot`.
 
 Tuning: :func:`tune` (Optuna TPE sampler, median pruner, optional shared RDB
 storage) over the degree and penalty of the polynomial and the width,
 depth, learning rate and weight decay of the networks.
+
+Adaptive sampling: :func:`select_scenarios` (the candidates where an
+ensemble disagrees most or is least sure of a decision, spread by local
+penalisation), :mod:`surrogates.acquisition`.
 
 Model artifacts: :func:`save` / :func:`load` (a folder: JSON model card
 plus ``.npz`` arrays, never unpickled; ``load(..., estimator=False)`` gives
@@ -37,6 +41,7 @@ from importlib import import_module
 #: use, so loading a model and predicting never imports torch, Optuna or
 #: matplotlib (training, tuning and plots import them when called).
 _EXPORTS = {
+    "Selection": "acquisition", "select_scenarios": "acquisition",
     "Dataset": "data", "read_dataset": "data", "valid_rows": "data",
     "Domain": "domain",
     "NeuralSurrogate": "neural",
@@ -47,7 +52,8 @@ _EXPORTS = {
     "Tuned": "tuning", "tune": "tuning",
     "unit_of": "units",
     "calibrate_intervals": "intervals", "interval_coverage": "intervals",
-    "held_out": "validation", "learning_curve": "validation", "metrics": "validation",
+    "held_out": "validation", "learning_curve": "validation",
+    "learning_curve_plot": "validation", "metrics": "validation",
     "parity_plot": "validation", "split": "validation", "validate": "validation",
 }
 

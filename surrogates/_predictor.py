@@ -236,6 +236,39 @@ class Predictor:
             std = None if std is None else std[:, 0]
         return (mean, std) if return_std else mean
 
+    def predict_fitted_scale(self, X):
+        """Queries and answers on the scale the model is fitted on.
+
+        Parameters
+        ----------
+        X : DataFrame (or array for a model without categorical inputs)
+
+        Returns
+        -------
+        Z : ndarray of shape (n, n_encoded)
+            The encoded queries: numeric inputs logged where the model logs
+            them and standardised, then one-hot categories; NaN rows where a
+            query cannot be encoded (an unseen category, a non-positive
+            log-scaled input).
+        mean, std : ndarray of shape (n, n_targets)
+            Each target transformed and standardised by its training mean and
+            scale; ``std`` is the ensemble's spread (a polynomial's residual
+            spread), before any interval calibration.  NaN where ``Z`` is.
+
+        Raises
+        ------
+        ValueError
+            A missing or non-numeric input column.
+        """
+        raw, cat, _ = self._predict_inputs(X)
+        Z = self._encode(raw, cat, unknown="nan")
+        mean = np.full((len(Z), len(self.target_names_)), np.nan)
+        std = np.full_like(mean, np.nan)
+        good = ~np.isnan(Z).any(axis=1)
+        if good.any():
+            mean[good], std[good] = self._predict_core(Z[good], True)
+        return Z, mean, std
+
     def _blockwise(self, raw, cat, return_std):
         """(mean, std or None) in target units of validated queries, in blocks of
         :data:`PREDICT_BLOCK` rows."""

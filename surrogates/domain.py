@@ -12,7 +12,11 @@ A query is *in the domain* when
    model's encoded input space (standardised numeric inputs, log-scaled where
    the model logs them, plus one-hot categories), does not exceed the
    ``quantile`` (default 99 %) of the same distance over the training points
-   themselves (each measured to the others, leaving itself out).
+   themselves (each measured to the others, leaving itself out).  A training
+   set of more than :data:`MAX_REFERENCE_POINTS` rows is represented by a
+   seeded random subset of that many, distances and threshold alike, so that
+   the test costs the same for 4000 or 40 000 training rows (and the model
+   folder stores the subset only).
 
 The third test catches the empty corners of a design space: a query inside
 every per-input range whose combination of values was never sampled.
@@ -26,6 +30,8 @@ import pandas as pd
 #: Queries per block of the brute-force neighbour search (bounds the
 #: distance matrix to this many rows times the training points).
 _NEIGHBOUR_CHUNK = 1024
+#: Most training points the nearness test keeps (a seeded random subset beyond).
+MAX_REFERENCE_POINTS = 4000
 
 
 def _squared_norms(points: np.ndarray) -> np.ndarray:
@@ -148,17 +154,25 @@ class Domain:
     def fit(cls, numeric, raw, categories, encoded, k=5, quantile=0.99) -> Domain:
         """The domain of training inputs ``raw`` (numeric, in units) and ``encoded``.
 
-        ``k`` is reduced to ``n_train - 1`` for tiny training sets.
+        ``k`` is reduced to ``n_train - 1`` for tiny training sets; beyond
+        :data:`MAX_REFERENCE_POINTS` rows the nearness test keeps a seeded
+        random subset (the bounds come from every row).
         """
         n = encoded.shape[0]
-        k = max(1, min(int(k), n - 1))
+        if n > MAX_REFERENCE_POINTS:
+            keep = np.sort(np.random.default_rng(0).choice(n, MAX_REFERENCE_POINTS,
+                                                            replace=False))
+            reference = encoded[keep]
+        else:
+            reference = encoded
+        k = max(1, min(int(k), len(reference) - 1))
         # the nearest reference point of a training point is itself, at distance 0
-        distance = kth_neighbour_distance(encoded, encoded, k + 1)
+        distance = kth_neighbour_distance(reference, reference, k + 1)
         threshold = float(np.quantile(distance, quantile))
         low = raw.min(axis=0) if raw.shape[1] else np.zeros(0)
         high = raw.max(axis=0) if raw.shape[1] else np.zeros(0)
         spacing = (high - low) / max(n - 1, 1)
-        return cls(numeric, low - spacing, high + spacing, categories, encoded, k, threshold,
+        return cls(numeric, low - spacing, high + spacing, categories, reference, k, threshold,
                    quantile)
 
     def neighbour_distance(self, encoded: np.ndarray) -> np.ndarray:

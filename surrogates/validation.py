@@ -1,5 +1,5 @@
 """Validation of surrogates: metrics per target, k-fold and held-out tests,
-learning curves and parity plots."""
+learning curves (and their figure) and parity plots."""
 
 from __future__ import annotations
 
@@ -141,13 +141,22 @@ def split(n, test_fraction=0.2, seed=0):
 
 
 def learning_curve(model, X, y, sizes=(0.1, 0.25, 0.5, 0.75, 1.0), test_fraction=0.2,
-                   seed=0) -> pd.DataFrame:
+                   seed=0, test=None) -> pd.DataFrame:
     """Held-out error against training-set size.
 
-    One seeded split into training and test rows; for each fraction in
-    ``sizes`` a clone of ``model`` is fitted on that share of the training
-    rows (a prefix of a fixed shuffle, so the sets are nested) and scored on
-    the same test rows.
+    One seeded split into training and test rows (or, with ``test``, every
+    row of ``X`` a training row and ``test`` the test rows); for each size a
+    clone of ``model`` is fitted on that many training rows (a prefix of a
+    fixed shuffle, so the sets are nested) and scored on the same test rows.
+
+    Parameters
+    ----------
+    sizes : sequence
+        Floats in (0, 1]: shares of the training rows; integers >= 2:
+        numbers of rows (at most the training rows).
+    test : (X_test, y_test), optional
+        Independent test rows, such as scenarios of another seed of the
+        design.
 
     Returns
     -------
@@ -155,16 +164,65 @@ def learning_curve(model, X, y, sizes=(0.1, 0.25, 0.5, 0.75, 1.0), test_fraction
         One row per (size, target): ``n_train``, ``target`` and the
         :func:`metrics` columns.
     """
-    train, test = split(len(X), test_fraction, seed)
+    if test is None:
+        train, test_rows = split(len(X), test_fraction, seed)
+        X_test, y_test = _rows(X, test_rows), _rows(y, test_rows)
+    else:
+        train = np.arange(len(X))
+        X_test, y_test = test
     train = np.random.default_rng(seed + 1).permutation(train)
     parts = []
-    for fraction in sizes:
-        n = max(3, int(round(float(fraction) * len(train))))
-        table = held_out(clone(model), _rows(X, train[:n]), _rows(y, train[:n]),
-                         _rows(X, test), _rows(y, test))
+    for size in sizes:
+        counted = isinstance(size, (int, np.integer)) and size > 1
+        n = int(size) if counted else max(3, int(round(float(size) * len(train))))
+        if not 0 < n <= len(train) or (not counted and not 0.0 < float(size) <= 1.0):
+            raise ValueError(f"size {size!r}: a share in (0, 1] or a number of rows in "
+                             f"[2, {len(train)}]")
+        table = held_out(clone(model), _rows(X, train[:n]), _rows(y, train[:n]), X_test, y_test)
         parts.append(table.reset_index().assign(n_train=n))
     frame = pd.concat(parts, ignore_index=True)
     return frame[["n_train"] + [c for c in frame.columns if c != "n_train"]]
+
+
+def learning_curve_plot(curve: pd.DataFrame, path, goals=None, title=None) -> Path:
+    """A learning curve (:func:`learning_curve`'s frame) as a PNG: R² against rows.
+
+    One line per target of the R² on the transformed scale against the
+    training rows (log axis); targets whose name starts with ``low_`` go to
+    a second panel.  ``goals`` (target -> R²) are drawn as short ticks at
+    the right edge.  Uses matplotlib's Agg backend.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    targets = list(dict.fromkeys(curve["target"]))
+    panels = [[t for t in targets if not t.startswith("low_")],
+              [t for t in targets if t.startswith("low_")]]
+    panels = [panel for panel in panels if panel]
+    figure, axes = plt.subplots(1, len(panels), figsize=(6.0 * len(panels), 4.4),
+                                squeeze=False, sharey=True)
+    for ax, panel in zip(axes[0], panels):
+        for target in panel:
+            rows = curve[curve["target"] == target].sort_values("n_train")
+            line, = ax.plot(rows["n_train"], rows["r2_transformed"], marker="o", ms=3,
+                            label=f"{target} ({rows['transform'].iloc[0]})")
+            if goals and target in goals:
+                ax.plot([rows["n_train"].max() * 1.15], [goals[target]], marker="_", ms=14,
+                        color=line.get_color())
+        ax.set_xscale("log")
+        ax.set_xlabel("training scenarios")
+        ax.grid(True, which="both", lw=0.3)
+        ax.legend(fontsize=7, loc="lower right")
+    axes[0][0].set_ylabel("held-out R² (transformed scale)")
+    if title:
+        figure.suptitle(title, fontsize=10)
+    figure.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=100)
+    plt.close(figure)
+    return path
 
 
 def parity_plot(y_true, y_pred, path, transforms=None, names=None, title=None) -> Path:

@@ -136,3 +136,62 @@ def test_bad_model_folder_is_a_one_line_error(tmp_path, capsys):
                  str(tmp_path / "q.csv")]) == 2
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and f"{tmp_path / 'none'}: no such model folder" in error
+
+
+def _with_seed(frame, path, seed):
+    """``frame`` written as a DOE dataset of the fixture's columns and ``seed``."""
+    metadata = {"magicwear.doe": json.dumps({"columns": {
+        "inputs": ["radius_m", "speed_kmh", "vehicle"],
+        "outputs": ["wear_area_mm2", "di_per_axle"]}, "seed": seed})}
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    pq.write_table(table.replace_schema_metadata({**table.schema.metadata, **metadata}), path)
+    return path
+
+
+def test_train_with_independent_test_data_fits_every_row_and_tests_on_the_other(
+        dataset, tmp_path, capsys):
+    path, frame = dataset
+    other = frame.assign(radius_m=frame.radius_m * 1.003, speed_kmh=frame.speed_kmh * 0.99)
+    test_path = _with_seed(other, tmp_path / "other_seed.parquet", 5)
+    out = tmp_path / "model"
+    assert main(["train", "--data", str(path), "--test-data", str(test_path), "--targets",
+                 "wear_area_mm2", "--kind", "poly", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert f"117 training rows, 117 test rows of {test_path}" in printed
+    held_out = json.loads((out / "model.json").read_text())["metrics"]["held_out"]
+    assert (held_out["n_train"], held_out["n_test"], held_out["test_seed"]) == (117, 117, 5)
+    assert held_out["targets"]["wear_area_mm2"]["r2_transformed"] > 0.99
+    # the same design (spec and seed) or a shared scenario is not a test
+    same = _with_seed(other, tmp_path / "same_seed.parquet", 4)
+    assert main(["train", "--data", str(path), "--test-data", str(same), "--targets",
+                 "wear_area_mm2", "--kind", "poly", "--out", str(tmp_path / "m2")]) == 2
+    assert "is the design of" in capsys.readouterr().err
+    overlapping = _with_seed(pd.concat([other.iloc[:50], frame.iloc[:3]]),
+                             tmp_path / "overlap.parquet", 5)
+    assert main(["train", "--data", str(path), "--test-data", str(overlapping), "--targets",
+                 "wear_area_mm2", "--kind", "poly", "--out", str(tmp_path / "m3")]) == 2
+    assert "3 of its scenarios are training rows too" in capsys.readouterr().err
+
+
+def test_train_reports_the_grinding_decision_per_rail(tmp_path, capsys):
+    rng = np.random.default_rng(1)
+    n = 200
+    frame = pd.DataFrame({"radius_m": np.exp(rng.uniform(np.log(300), np.log(3000), n)),
+                          "speed_kmh": rng.uniform(40, 160, n)})
+    frame["crack_growth_mm_per_MGT"] = 0.02 * np.exp(-((np.log(frame.radius_m) - 6.9) ** 2))
+    frame["natural_wear_mm_per_MGT"] = 0.01 * (1000 / frame.radius_m)
+    frame["converged"], frame["error"] = True, ""
+    path = tmp_path / "rates.parquet"
+    frame.to_parquet(path)
+    out = tmp_path / "model"
+    assert main(["train", "--data", str(path), "--inputs", "radius_m", "speed_kmh", "--targets",
+                 "crack_growth_mm_per_MGT", "natural_wear_mm_per_MGT", "--kind", "poly",
+                 "--degree", "3", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    decisions = json.loads((out / "model.json").read_text())["metrics"]["held_out"]["decisions"]
+    assert list(decisions) == ["high"] and decisions["high"]["n"] == 40
+    truth = frame.iloc[np.sort(np.random.default_rng(0).permutation(n)[:40])]
+    assert decisions["high"]["removal_needed"] == int(
+        (truth.crack_growth_mm_per_MGT > truth.natural_wear_mm_per_MGT).sum())
+    assert f"grinding decision, high rail: agrees on {decisions['high']['agree']:.1%} of 40" \
+        in printed

@@ -99,3 +99,15 @@ def test_calibrate_command(tmp_path, capsys):
         assert report["targets"][name]["coverage_after"] == pytest.approx(0.9, abs=0.05)
     original = json.loads((model / "model.json").read_text())
     assert card["training"] == original["training"] and card["metrics"] == original["metrics"]
+
+
+def test_calibrate_refuses_every_design_the_model_was_trained_on(tmp_path, capsys):
+    model = tmp_path / "poly"
+    assert main(["train", "--data", str(TRAINED_ON), str(OTHER_SEED), "--targets", "tgamma_N",
+                 "--kind", "poly", "--out", str(model)]) == 0
+    capsys.readouterr()
+    for data in (TRAINED_ON, OTHER_SEED):
+        assert main(["calibrate", "--model", str(model), "--data", str(data),
+                     "--out", str(tmp_path / "calibrated")]) == 2
+        assert "the model was trained on this design" in capsys.readouterr().err
+

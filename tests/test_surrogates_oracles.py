@@ -215,3 +215,27 @@ def test_domain_neighbour_distances_and_decisions_are_the_kd_trees(k, quantile):
     np.testing.assert_array_equal(frame["in_domain"].to_numpy(), expected)
     far = boxed.all(axis=1) & ~expected
     assert far.any() and frame.loc[far, "domain_note"].str.contains("far from the training").all()
+
+
+def test_a_large_training_set_keeps_a_seeded_subset_for_the_nearness_test(monkeypatch):
+    import surrogates.domain
+
+    monkeypatch.setattr(surrogates.domain, "MAX_REFERENCE_POINTS", 120)
+    train = _l_shaped(400, seed=3)
+    model = PolynomialSurrogate(degree=1, alpha=1.0, log_inputs=None, domain_neighbors=5,
+                                domain_quantile=0.99).fit(train, train.a_m + train.c_mm)
+    Z = _encoded(train, train)
+    reference = model.domain_.reference
+    assert reference.shape == (120, Z.shape[1])
+    # the subset is of the training points themselves, and the same for the same data
+    assert cKDTree(Z).query(reference, 1)[0].max() < 1e-12
+    again = PolynomialSurrogate(degree=1, alpha=1.0, log_inputs=None).fit(
+        train, train.a_m + train.c_mm)
+    np.testing.assert_array_equal(again.domain_.reference, reference)
+    # its threshold is the subset's own: the 99 % quantile of each kept point's 5th neighbour
+    own, _ = cKDTree(reference).query(reference, 6)
+    assert model.domain_.threshold == pytest.approx(np.quantile(own[:, 5], 0.99), rel=1e-12)
+    # the bounds still come from every training row
+    numeric = train[["a_m", "b_N", "c_mm"]].to_numpy()
+    spacing = np.ptp(numeric, axis=0) / (len(train) - 1)
+    np.testing.assert_allclose(model.domain_.low, numeric.min(axis=0) - spacing, rtol=1e-12)

@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from surrogates import (PolynomialSurrogate, held_out, learning_curve, metrics, parity_plot,
-                        split, validate)
+from surrogates import (PolynomialSurrogate, held_out, learning_curve, learning_curve_plot,
+                        metrics, parity_plot, split, validate)
 from surrogates.transforms import TargetTransform
 
 
@@ -56,6 +56,25 @@ def test_learning_curve_errors_fall_with_more_data():
                            sizes=(0.05, 1.0))
     assert list(curve["n_train"]) == [16, 320]
     assert curve["rmse"].iloc[1] < curve["rmse"].iloc[0]
+
+
+def test_learning_curve_on_independent_test_rows_by_row_counts_and_its_figure(tmp_path):
+    X, y = _data(300, noise=0.05)
+    X_test, y_test = _data(120, noise=0.05, seed=9)
+    curve = learning_curve(PolynomialSurrogate(degree=3, log_inputs=None), X, y,
+                           sizes=(20, 300), test=(X_test, y_test))
+    assert sorted(set(curve["n_train"])) == [20, 300]
+    assert set(curve["n"]) == {120}                      # every test row, none of X
+    by_size = curve.pivot(index="n_train", columns="target", values="r2_transformed")
+    assert by_size.loc[300, "di_per_axle"] > by_size.loc[20, "di_per_axle"]
+    assert by_size.loc[20, "area_mm2"] == pytest.approx(1.0)   # exact in the cubic
+    path = learning_curve_plot(curve, tmp_path / "figure" / "curve.png",
+                               goals={"di_per_axle": 0.97})
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ValueError, match=r"size 301: a share in \(0, 1\] or a number of rows"):
+        learning_curve(PolynomialSurrogate(), X, y, sizes=(301,), test=(X_test, y_test))
+    with pytest.raises(ValueError, match="size 1.5"):
+        learning_curve(PolynomialSurrogate(), X, y, sizes=(1.5,))
 
 
 def test_parity_plot_writes_a_png(tmp_path):

@@ -24,7 +24,9 @@ import pyarrow.parquet as pq
 
 from highfi.doe.constraints import DEFICIENCY_COLUMN
 from highfi.doe.provenance import failure_summary
-from highfi.doe.store import DOE_KEY, EXECUTION_KEY, parts_folder, read_json_metadata
+from highfi.doe.columns import ID_COLUMN
+from highfi.doe.store import (DOE_KEY, EXECUTION_KEY, REFINEMENTS_KEY, parts_folder,
+                              read_json_metadata)
 
 
 def info(path) -> dict:
@@ -37,8 +39,11 @@ def info(path) -> dict:
         description, fingerprint, seed, n, sampler, constraint report);
         ``provenance`` (package version, git commit); ``execution`` (wall
         time, sessions, executors); ``coverage`` (one record per parameter
-        and derived dimension, see the module notes); ``failures``
-        (recomputed from the data: failed and non-converged counts, reasons).
+        and derived dimension, see the module notes, over the Latin
+        hypercube's ``n`` rows); ``refinements`` (the scenarios appended by
+        :func:`highfi.doe.extend.extend`: count, ids, how they were chosen,
+        git commit, failures); ``failures`` (recomputed from all rows:
+        failed and non-converged counts, reasons).
 
     Raises
     ------
@@ -54,10 +59,11 @@ def info(path) -> dict:
     if record is None:
         raise ValueError(f"{path}: not a magicwear DOE dataset (no {DOE_KEY.decode()} metadata)")
     frame = pq.read_table(path).to_pandas()
-    n = len(frame)
     space = record["space"]
+    refinements = record.get(REFINEMENTS_KEY, [])
+    hypercube = frame[frame[ID_COLUMN] < record["n"]] if refinements else frame
     return {
-        "path": str(path), "rows": n, "columns": list(frame.columns),
+        "path": str(path), "rows": len(frame), "columns": list(frame.columns),
         "file_size_bytes": path.stat().st_size,
         "spec": {"name": space["name"], "description": space["description"],
                  "sha256": record["spec_sha256"], "seed": record["seed"], "n": record["n"],
@@ -66,7 +72,10 @@ def info(path) -> dict:
         "provenance": {"package_version": record["package_version"],
                        "git_commit": record["git_commit"]},
         "execution": read_json_metadata(path, EXECUTION_KEY) or {},
-        "coverage": coverage(frame, space),
+        "coverage": coverage(hypercube, space),
+        "refinements": [{"n": r["n"], "first_id": r["first_id"], "last_id": r["last_id"],
+                         "selection": r["selection"], "git_commit": r["git_commit"],
+                         "failures": r["failures"]} for r in refinements],
         "failures": failure_summary(frame),
     }
 

@@ -99,15 +99,7 @@ def run(space, n: int, seed: int, out, workers: int | None = None, scheduler: st
     """
     space = space if isinstance(space, Space) else load_space(space)
     n, seed = check_count(n, "n", 1), check_count(seed, "seed", 0)
-    if workers is not None and scheduler is not None:
-        raise ValueError("give workers (a local pool) or scheduler (a Dask cluster), not both")
-    workers = (os.cpu_count() or 1) if workers is None else check_count(workers, "workers", 1)
-    chunk_size = None if chunk_size is None else check_count(chunk_size, "chunk_size", 1)
-    if scheduler is not None and not isinstance(scheduler, str):
-        raise ValueError(f"scheduler must be an address such as tcp://host:8786, got {scheduler!r}")
-    simulate = default_simulate() if simulate is None else simulate
-    if scheduler is None and workers > 1:
-        _check_picklable(simulate)
+    workers, chunk_size, simulate = check_runner(workers, scheduler, chunk_size, simulate)
     out = Path(out)
     identity = {"format": FORMAT, "spec_sha256": space.fingerprint, "seed": seed, "n": n}
     if _finished(out, identity):
@@ -121,24 +113,47 @@ def run(space, n: int, seed: int, out, workers: int | None = None, scheduler: st
             design, report = sample_with_report(space, n, seed)
             manifest = {"spec_text": space.text, "space": space.to_dict(),
                         "sampler": sampler_record(), "constraint": report,
-                        "started_at": _iso(started)}
+                        "started_at": iso_time(started)}
             folder.start(to_table(design, design_schema(space)), manifest)
         design = folder.design().to_pandas()
         if not np.array_equal(design[ID_COLUMN].to_numpy(), np.arange(n)):
             raise ValueError(f"{folder.design_path}: does not hold scenarios 0..n-1 in order")
         missing = np.setdiff1d(np.arange(n), folder.done_ids())
         if missing.size:
-            executor = (DaskCluster(scheduler) if scheduler is not None
-                        else InProcess() if workers == 1 else LocalPool(workers))
-            _simulate_missing(folder, executor, design, missing, space, simulate, chunk_size,
-                              session,
-                              Progress(n, done=n - missing.size) if progress else None)
+            simulate_missing(folder, make_executor(workers, scheduler), design, missing, space,
+                             simulate, chunk_size, session,
+                             Progress(n, done=n - missing.size) if progress else None)
         table = folder.results()
         metadata = json_metadata({DOE_KEY: provenance(manifest, identity, space, table),
                                   EXECUTION_KEY: execution(folder.part_records(), session)})
         write_atomic(table.replace_schema_metadata(metadata), out)
         folder.remove()
     return out
+
+
+def check_runner(workers, scheduler, chunk_size, simulate):
+    """The runner's arguments checked: (workers, chunk_size, simulate) with defaults filled in.
+
+    One-line ValueErrors for both a pool and a cluster, a count below 1, a
+    scheduler that is not an address, or a batch function a process pool
+    cannot pickle.
+    """
+    if workers is not None and scheduler is not None:
+        raise ValueError("give workers (a local pool) or scheduler (a Dask cluster), not both")
+    workers = (os.cpu_count() or 1) if workers is None else check_count(workers, "workers", 1)
+    chunk_size = None if chunk_size is None else check_count(chunk_size, "chunk_size", 1)
+    if scheduler is not None and not isinstance(scheduler, str):
+        raise ValueError(f"scheduler must be an address such as tcp://host:8786, got {scheduler!r}")
+    simulate = default_simulate() if simulate is None else simulate
+    if scheduler is None and workers > 1:
+        _check_picklable(simulate)
+    return workers, chunk_size, simulate
+
+
+def make_executor(workers: int, scheduler: str | None):
+    """The Dask cluster of ``scheduler``, else this process (1 worker) or a local pool."""
+    return (DaskCluster(scheduler) if scheduler is not None
+            else InProcess() if workers == 1 else LocalPool(workers))
 
 
 def default_simulate():
@@ -210,12 +225,13 @@ def execution(part_records: list[dict], session: dict) -> dict:
     return {"wall_time_s": round(sum(end - begin for begin, end in spans.values()), 3),
             "compute_time_s": round(sum(r["compute_s"] for r in part_records), 3),
             "sessions": len(spans), "chunks": len(part_records), "executors": executors,
-            "started_at": _iso(min(begin for begin, _ in spans.values())),
-            "finished_at": _iso(now)}
+            "started_at": iso_time(min(begin for begin, _ in spans.values())),
+            "finished_at": iso_time(now)}
 
 
-def _simulate_missing(folder, executor, design, missing, space, simulate, chunk_size, session,
-                      bar):
+def simulate_missing(folder, executor, design, missing, space, simulate, chunk_size, session,
+                     bar):
+    """Simulate the scenarios ``missing`` (ids, rows of ``design``) into ``folder``'s parts."""
     schema = result_schema(space)
     work = partial(simulate_chunk, simulate=simulate, outputs=space.outputs)
     with executor:
@@ -258,5 +274,6 @@ def _finished(out: Path, identity: dict) -> bool:
     return True
 
 
-def _iso(epoch: float) -> str:
+def iso_time(epoch: float) -> str:
+    """``epoch`` [s] as an ISO 8601 UTC time, to the second."""
     return datetime.fromtimestamp(epoch, timezone.utc).isoformat(timespec="seconds")

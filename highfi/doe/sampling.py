@@ -60,16 +60,20 @@ def sample(space: Space, n: int, seed: int) -> pd.DataFrame:
     return sample_with_report(space, n, seed)[0]
 
 
-def sample_with_report(space: Space, n: int, seed: int) -> tuple[pd.DataFrame, dict]:
+def sample_with_report(space: Space, n: int, seed: int,
+                       optimize: bool = True) -> tuple[pd.DataFrame, dict]:
     """:func:`sample` and what the constraint repair did (see :mod:`highfi.doe.stratify`).
 
     The report is ``{}`` without a constraint, else ``{"method": ..., "rows": n,
-    "kept": ..., "moved": ..., "unstratified": ...}``.
+    "kept": ..., "moved": ..., "unstratified": ...}``.  ``optimize=False``
+    skips the centred-discrepancy optimisation (still one sample per bin of
+    every dimension): the candidate pools of adaptive sampling, where
+    thousands of rows would take SciPy's optimisation minutes.
     """
     n = check_count(n, "n", 1)
     seed = check_count(seed, "seed", 0)
     dimensions = space.dimensions
-    u = unit_sample(len(dimensions), n, seed)
+    u = unit_sample(len(dimensions), n, seed, optimize)
     coordinates = {dim.name: u[:, k] for k, dim in enumerate(dimensions)}
     columns = {ID_COLUMN: np.arange(n, dtype=np.int64)}
     for name, parameter in space.parameters.items():
@@ -88,12 +92,13 @@ def sample_with_report(space: Space, n: int, seed: int) -> tuple[pd.DataFrame, d
     return frame[order], report
 
 
-def unit_sample(d: int, n: int, seed: int) -> np.ndarray:
-    """The raw design: ``n`` points of a ``d``-dimensional optimised LHS in [0, 1)^d."""
+def unit_sample(d: int, n: int, seed: int, optimize: bool = True) -> np.ndarray:
+    """The raw design: ``n`` points of a ``d``-dimensional (optimised) LHS in [0, 1)^d."""
     from scipy.stats import qmc  # imported here: worker processes never sample, and
     # scipy.stats takes most of a second to import
     sampler = qmc.LatinHypercube(d, scramble=SAMPLER["scramble"], strength=SAMPLER["strength"],
-                                 optimization=SAMPLER["optimization"], seed=seed)
+                                 optimization=SAMPLER["optimization"] if optimize else None,
+                                 seed=seed)
     return sampler.random(n)
 
 

@@ -20,7 +20,10 @@ For ``out = x.parquet``:
 ``x.parquet`` (at the end)
     Every scenario once, sorted by ``scenario_id``, with the provenance in
     the Parquet schema metadata (:data:`DOE_KEY`, :data:`EXECUTION_KEY`).
-    The parts folder is removed once it is written.
+    The parts folder is removed once it is written.  Scenarios appended
+    later (:mod:`highfi.doe.extend`) follow with the next ids, each
+    extension recorded under :data:`REFINEMENTS_KEY` in the
+    :data:`DOE_KEY` record.
 
 Every file is written to a temporary name in the same folder and renamed
 into place (``os.replace``, atomic), so a killed run leaves only whole parts
@@ -55,6 +58,8 @@ DOE_KEY = b"magicwear.doe"
 EXECUTION_KEY = b"magicwear.execution"
 #: Schema-metadata key of a part's own record (JSON).
 PART_KEY = b"magicwear.doe.part"
+#: Key of the list of extensions (:mod:`highfi.doe.extend`) in the :data:`DOE_KEY` record.
+REFINEMENTS_KEY = "refinements"
 
 
 def parts_folder(out: Path) -> Path:
@@ -135,13 +140,15 @@ class PartsFolder:
     out : Path
         The dataset path; the folder is ``out.parts``.
     identity : dict
-        ``format``, ``spec_sha256``, ``seed``, ``n``: a folder started with
-        another identity is refused.
+        ``format``, ``spec_sha256``, ``seed``, ``n`` (and any other keys that
+        tell runs apart): a folder started with another identity is refused.
+    path : Path, optional
+        The folder; default :func:`parts_folder` of ``out``.
     """
 
-    def __init__(self, out: Path, identity: dict):
+    def __init__(self, out: Path, identity: dict, path: Path | None = None):
         self.out = out
-        self.path = parts_folder(out)
+        self.path = parts_folder(out) if path is None else path
         self.identity = identity
         self._lock = None
 

@@ -36,12 +36,14 @@ def run(args) -> int:
     """Calibrate ``--model`` on ``--data`` and save it to ``--out``; print the coverage."""
     model = surrogates.load(args.model, estimator=True)
     card = model.card_
-    trained_on = (card.get("training") or {}).get("provenance", {}).get("magicwear.doe")
+    provenance = (card.get("training") or {}).get("provenance", {})
+    trained_on = [_design(record) for record in
+                  (provenance, *provenance.get("additional_datasets", []))]
     frames = []
     for path in args.data:
         dataset = surrogates.read_dataset(path)
-        design = dataset.provenance.get("magicwear.doe")
-        if trained_on is not None and design is not None and str(design) == str(trained_on):
+        design = _design(dataset.provenance)
+        if design is not None and design in trained_on:
             raise ValueError(f"{path}: the model was trained on this design (same spec and "
                              "seed); calibrate on scenarios it never saw")
         frames.append(dataset.frame)
@@ -54,8 +56,7 @@ def run(args) -> int:
     source = " + ".join(str(path) for path in args.data)
     report = surrogates.calibrate_intervals(model, frame[inputs], frame[model.target_names_],
                                             level=args.level, seed=args.seed, source=source)
-    surrogates.save(model, args.out, metrics=card.get("metrics"),
-                    provenance=(card.get("training") or {}).get("provenance"))
+    surrogates.save(model, args.out, metrics=card.get("metrics"), provenance=provenance or None)
     print(f"{source}: {len(frame)} rows ({dropped} dropped), {report['rows_calibration']} "
           f"fit the factors, {report['rows_check']} check them; share inside the "
           f"{100 * args.level:g} % interval:")
@@ -65,3 +66,11 @@ def run(args) -> int:
               f"{entry['scale']:7.2f}")
     print(f"wrote {args.out}")
     return 0
+
+
+def _design(provenance: dict):
+    """(spec fingerprint, seed) of a dataset's DOE record, or None without one."""
+    doe = provenance.get("magicwear.doe")
+    if not isinstance(doe, dict) or doe.get("spec_sha256") is None:
+        return None
+    return doe["spec_sha256"], doe.get("seed")

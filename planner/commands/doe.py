@@ -4,6 +4,9 @@
 samples ``N`` Latin-hypercube scenarios of the parameter-space spec and
 simulates them into the Parquet dataset ``PATH`` (parts in ``PATH.parts/``
 while it runs; the same command resumes an interrupted run).
+``magicwear doe refine PATH --model M --n N`` appends ``N`` scenarios of the
+same spec where the model is least sure (its ensemble disagrees, or the
+grinding decision is in doubt), simulated on the same runners.
 ``magicwear doe info PATH`` prints its size, spec, coverage and failures.
 """
 
@@ -44,6 +47,36 @@ def add_parser(subparsers) -> None:
                        help="scenarios per chunk and part (default: about four chunks per "
                             "worker, at most 100)")
     start.add_argument("--no-progress", action="store_true", help="no progress bar")
+    refine = actions.add_parser(
+        "refine", help="append scenarios where a surrogate is least sure (adaptive sampling)",
+        description="Draw a pool of candidate scenarios from the dataset's own spec (a plain "
+                    "Latin hypercube of --candidates rows), choose N of them where the "
+                    "model's ensemble disagrees most or where its grinding decision (crack "
+                    "growth against natural wear, per rail) is most in doubt, spread over "
+                    "the regions in doubt (surrogates.acquisition), simulate them and append "
+                    "them to the dataset with a record of the choice.  An interrupted run "
+                    "resumes when the same command is given again.")
+    refine.add_argument("path", metavar="PATH", help="the DOE dataset to extend")
+    refine.add_argument("--model", metavar="M",
+                        help="surrogate folder (or store model) trained on this design space "
+                             "(default: the shipped default model)")
+    refine.add_argument("--n", type=int, required=True, help="scenarios to add")
+    refine.add_argument("--seed", type=int, default=0,
+                        help="seed of the candidate pool (default 0)")
+    refine.add_argument("--candidates", type=int, metavar="K",
+                        help="size of the candidate pool (default 20 N, at least 2000)")
+    refine.add_argument("--decision-share", type=float, default=0.5, metavar="F",
+                        help="share of the N chosen by the grinding decision's doubt, the "
+                             "rest by the ensemble's disagreement (default 0.5)")
+    refine.add_argument("--out", metavar="OUT",
+                        help="write the extended dataset here (default: PATH itself)")
+    where = refine.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="K",
+                       help="local worker processes (default: the number of CPU cores)")
+    where.add_argument("--scheduler", metavar="ADDR",
+                       help="run on the Dask cluster of this scheduler (tcp://host:port)")
+    refine.add_argument("--chunk-size", type=int, metavar="C", help="scenarios per chunk")
+    refine.add_argument("--no-progress", action="store_true", help="no progress bar")
     summary = actions.add_parser(
         "info", help="summarise a DOE dataset",
         description="Size, spec, coverage per parameter (range and Latin-hypercube bin "
@@ -59,6 +92,8 @@ def run(args) -> int:
 
     if args.doe_command == "run":
         return _run(args)
+    if args.doe_command == "refine":
+        return _refine(args)
     report = info(args.path)
     print(json.dumps(report, indent=2) if args.json else format_info(report))
     return 0
@@ -77,6 +112,25 @@ def _run(args) -> int:
     failures = report["failures"]
     print(f"{path}: {report['rows']} scenarios, {failures['failed']} failed, "
           f"{failures['not_converged']} not converged (details: magicwear doe info {path})")
+    return 0
+
+
+def _refine(args) -> int:
+    from highfi.doe import info
+    from planner.refine import refine_dataset
+
+    out, summary = refine_dataset(args.path, args.model, args.n, seed=args.seed,
+                                  candidates=args.candidates,
+                                  decision_share=args.decision_share, out=args.out,
+                                  workers=args.workers, scheduler=args.scheduler,
+                                  chunk_size=args.chunk_size, progress=not args.no_progress)
+    report = info(out)
+    added = report["refinements"][-1]
+    print(f"{out}: {added['n']} scenarios added (ids {added['first_id']}-{added['last_id']}: "
+          f"{summary['decision']['n']} where the grinding decision is in doubt, "
+          f"{summary['disagreement']['n']} where the ensemble disagrees most; "
+          f"{added['failures']['failed']} failed, {added['failures']['not_converged']} not "
+          f"converged), {report['rows']} in all")
     return 0
 
 
@@ -121,6 +175,12 @@ def format_info(report: dict) -> str:
             unit = f" {c['unit']}" if c["unit"] else ""
             state = "every row" if c["constant"] else "NOT every row"
             lines.append(f"  {c['parameter']:<{width}} fixed at {c['value']}{unit} ({state})")
+    for refinement in report.get("refinements", []):
+        criteria = refinement["selection"].get("criteria", {})
+        counts = ", ".join(f"{name} {value['n']}" for name, value in criteria.items())
+        lines.append(f"refinement: {refinement['n']} scenarios, ids {refinement['first_id']}-"
+                     f"{refinement['last_id']} ({counts or 'chosen outside magicwear'}; git "
+                     f"{refinement['git_commit'][:12]}); not in the coverage above")
     lines += ["", f"failed: {failures['failed']}; not converged (no error): "
                   f"{failures['not_converged']}"]
     for reason in failures["reasons"][:_MAX_REASONS_SHOWN]:

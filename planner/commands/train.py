@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 
 import surrogates  # its submodules (scikit-learn, torch) load when a command uses them
+from planner.decisions import decision_agreement, decision_pairs
 
 KINDS = ("poly", "nn")
 
@@ -32,6 +33,10 @@ def add_parser(subparsers) -> None:
                         help="input columns (default: those the dataset's metadata names)")
     parser.add_argument("--test-fraction", type=float, default=0.2,
                         help="share of rows held out for the validation table (default 0.2)")
+    parser.add_argument("--test-data", type=Path, default=None, metavar="PARQUET",
+                        help="test on this independent dataset (another seed of the design, "
+                             "sharing no scenario with --data) instead of a held-out share: "
+                             "the model is fitted on every row of --data")
     parser.add_argument("--seed", type=int, default=0,
                         help="seed of the split and of the networks (default 0)")
     parser.add_argument("--degree", type=int, default=2, help="poly: degree (default 2)")
@@ -103,26 +108,40 @@ def run(args) -> int:
                   "training rows: such queries will be outside the model's domain")
     if len(frame) < 10:
         raise ValueError(f"{source}: only {len(frame)} usable rows; at least 10 are needed")
-    train, test = surrogates.split(len(frame), args.test_fraction, args.seed)
     X, y = frame[inputs].reset_index(drop=True), frame[args.targets].reset_index(drop=True)
+    if args.test_data is None:
+        train, test = surrogates.split(len(frame), args.test_fraction, args.seed)
+        X_train, y_train, X_test, y_test = X.iloc[train], y.iloc[train], X.iloc[test], y.iloc[test]
+        held = {"test_fraction": args.test_fraction, "seed": args.seed}
+        described = f"held-out rows (seed {args.seed})"
+    else:
+        X_train, y_train = X, y
+        X_test, y_test, held = _test_rows(args.test_data, datasets, args.data, inputs,
+                                          args.targets)
+        described = f"test rows of {args.test_data}"
     model = build_model(args)
     tuning = None
     if args.tune is not None:
-        model, tuning = _tune(args, model, X.iloc[train], y.iloc[train])
-    table = surrogates.held_out(model, X.iloc[train], y.iloc[train], X.iloc[test],
-                                y.iloc[test])
+        model, tuning = _tune(args, model, X_train, y_train)
+    table = surrogates.held_out(model, X_train, y_train, X_test, y_test)
     kind = "polynomial" if args.kind == "poly" else "neural network"
-    print(f"{kind} surrogate: {len(train)} training rows, {len(test)} held-out rows "
-          f"(seed {args.seed})")
+    print(f"{kind} surrogate: {len(X_train)} training rows, {len(X_test)} {described}")
     print(_format(table))
+    predicted = model.predict(X_test).reshape(len(X_test), -1)
+    decisions = decision_agreement(y_test, dict(zip(args.targets, predicted.T)),
+                                   decision_pairs(args.targets))
+    for rail, score in decisions.items():
+        print(f"grinding decision, {rail} rail: agrees on {score['agree']:.1%} of "
+              f"{score['n']}; removal needed on {score['removal_needed']}, found "
+              f"{score['found']}, {score['false_alarms']} false alarms")
     if args.parity:
-        surrogates.parity_plot(y.iloc[test], model.predict(X.iloc[test]), args.parity,
-                               model.transforms_, title=f"{kind}, held-out rows")
+        surrogates.parity_plot(y_test, predicted, args.parity, model.transforms_,
+                               title=f"{kind}, {described}")
     metrics = {target: {key: _clean(value) for key, value in row.items()}
                for target, row in table.to_dict(orient="index").items()}
-    metrics = {"held_out": {"n_train": len(train), "n_test": len(test),
-                            "test_fraction": args.test_fraction, "seed": args.seed,
-                            "targets": metrics}, "dropped_rows": dropped}
+    metrics = {"held_out": {"n_train": len(X_train), "n_test": len(X_test), **held,
+                            "targets": metrics, "decisions": decisions},
+               "dropped_rows": dropped}
     if tuning:
         metrics["tuning"] = tuning
     provenance = {"path": str(args.data[0]), **dataset.provenance}
@@ -132,6 +151,35 @@ def run(args) -> int:
     surrogates.save(model, args.out, metrics=metrics, provenance=provenance)
     print(f"saved to {args.out}")
     return 0
+
+
+def _test_rows(path, datasets, paths, inputs, targets):
+    """(X, y, record) of an independent test dataset, checked to share nothing with training.
+
+    Refused: a dataset of the same design and seed as a training one, or one
+    holding a training scenario (equal inputs).
+    """
+    test = surrogates.read_dataset(path)
+    _check_columns(path, test, inputs, targets)
+    rows, dropped = surrogates.valid_rows(test.frame)
+    doe = test.provenance.get("magicwear.doe", {})
+    doe = doe if isinstance(doe, dict) else {}
+    for train_path, data in zip(paths, datasets):
+        train_doe = data.provenance.get("magicwear.doe", {})
+        if (isinstance(train_doe, dict) and doe.get("seed") is not None
+                and data.spec_sha256 == test.spec_sha256
+                and train_doe.get("seed") == doe.get("seed")):
+            raise ValueError(f"--test-data {path} is the design of {train_path} (same spec "
+                             f"and seed {doe['seed']}): test on another seed")
+    training = pd.concat([data.frame[inputs] for data in datasets], ignore_index=True)
+    shared = rows[inputs].merge(training.drop_duplicates(), how="inner")
+    if len(shared):
+        raise ValueError(f"--test-data {path}: {len(shared)} of its scenarios are training "
+                         "rows too")
+    record = {"test_data": str(path), "test_dropped_rows": dropped,
+              "test_spec_sha256": test.spec_sha256, "test_seed": doe.get("seed")}
+    return (rows[inputs].reset_index(drop=True), rows[targets].reset_index(drop=True),
+            record)
 
 
 def _check_columns(path, dataset, inputs, targets) -> None:

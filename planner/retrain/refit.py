@@ -203,16 +203,17 @@ def training_rows(card: dict, version_folder: Path, inputs, targets,
     inputs, targets : sequence of str
         The surrogate's input and target columns.
     refit_data : path, optional
-        The dataset to use instead of the one the card's provenance names.
+        The dataset to use instead of those the card's provenance names (its
+        ``path`` and any ``additional_datasets``).
 
     Returns
     -------
     base : DataFrame
-        The dataset's valid rows, ``inputs`` and ``targets`` only.
+        The datasets' valid rows, ``inputs`` and ``targets`` only.
     added : DataFrame
         Earlier refits' rows (empty when none).
     path : str
-        The dataset's path as recorded.
+        The (first) dataset's path as recorded.
 
     Raises
     ------
@@ -228,12 +229,18 @@ def training_rows(card: dict, version_folder: Path, inputs, targets,
                          "give --refit-data")
     named_by = ("--refit-data" if refit_data is not None
                 else "named by the model card; give --refit-data")
-    dataset = surrogates.read_dataset(_resolve(path, named_by))
-    missing = [c for c in (*inputs, *targets) if c not in dataset.frame.columns]
-    if missing:
-        raise ValueError(f"refit: {path} lacks the surrogate's column(s) {', '.join(missing)}")
+    paths = [path] if refit_data is not None else [
+        path, *(extra["path"] for extra in provenance.get("additional_datasets", []))]
     columns = list(inputs) + list(targets)
-    base = surrogates.valid_rows(dataset.frame)[0][columns].reset_index(drop=True)
+    frames = []
+    for each in paths:
+        dataset = surrogates.read_dataset(_resolve(each, named_by))
+        missing = [c for c in columns if c not in dataset.frame.columns]
+        if missing:
+            raise ValueError(f"refit: {each} lacks the surrogate's column(s) "
+                             f"{', '.join(missing)}")
+        frames.append(surrogates.valid_rows(dataset.frame)[0][columns])
+    base = pd.concat(frames, ignore_index=True)
     rows_file = Path(version_folder) / REFIT_ROWS
     added = pd.read_parquet(rows_file)[columns] if rows_file.is_file() else base.iloc[:0]
     return base, added, str(path)
