@@ -28,9 +28,14 @@ damage index and crack growth (held-out 20 % of a 2000-scenario dataset);
 throughput >= 1 M rows/s (polynomial) and >= 200 k rows/s (network); single-row
 latency < 1 ms.
 
-Run: ``python benchmarks/bench_surrogates.py [--data PARQUET] [--extra PARQUET]``
-(about 15 minutes on 2 cores, most of it the network on 21 600 rows and the
-Gaussian process).
+Last, the shipped default model (``planner/data/default_model``, what the
+planner and the service answer with), prediction-only: its throughput on
+the same 1 M rows and its single-row latency.  ``--speed-only`` fits the
+polynomial alone and measures it and the default model (a minute).
+
+Run: ``python benchmarks/bench_surrogates.py [--data PARQUET] [--extra PARQUET]
+[--speed-only]`` (about 15 minutes on 2 cores, most of it the network on
+21 600 rows and the Gaussian process).
 """
 
 from __future__ import annotations
@@ -45,7 +50,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-DATASETS = Path(__file__).resolve().parents[1] / "datasets"
+ROOT = Path(__file__).resolve().parents[1]
+DATASETS = ROOT / "datasets"
+DEFAULT_MODEL = ROOT / "planner" / "data" / "default_model"
 DATA = DATASETS / "reference_lhs_2000.parquet"
 EXTRA = DATASETS / "reference_lhs_20000.parquet"
 #: The network ensemble's hyper-parameters.
@@ -82,6 +89,8 @@ def main() -> None:
     parser.add_argument("--extra", type=Path, default=EXTRA,
                         help="more training scenarios of the same space")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--speed-only", action="store_true",
+                        help="fit the polynomial alone; time it and the shipped default model")
     args = parser.parse_args()
 
     from sklearn.gaussian_process import GaussianProcessRegressor
@@ -103,6 +112,15 @@ def main() -> None:
           f"{args.extra.name}: {len(extra)} more training rows")
 
     small, large = f"{len(train)} rows", f"{len(X_large)} rows"
+    big = X_large.sample(1_000_000, replace=True, random_state=args.seed).reset_index(drop=True)
+    one = X_test.iloc[[0]]
+    if args.speed_only:
+        poly = surrogates.PolynomialSurrogate(degree=2).fit(X_large, y_large)
+        print("\nthroughput on 1 M rows (median of 3) and single-row latency (median of 50):")
+        print_speed("poly (degree 2)", "estimator", poly, big, one)
+        print_speed("default model", "prediction-only",
+                    surrogates.load(DEFAULT_MODEL, estimator=False), big, one)
+        return
     models = {("poly (degree 2)", small): surrogates.PolynomialSurrogate(degree=2),
               ("neural 64x3", small): surrogates.NeuralSurrogate(seed=args.seed, **NETWORK),
               ("poly (degree 2)", large): surrogates.PolynomialSurrogate(degree=2),
@@ -146,8 +164,6 @@ def main() -> None:
     for name, (fit_s, predict_s) in timings.items():
         print(f"  {name:30s} fit {fit_s:7.2f} s   predict {predict_s * 1e3:8.2f} ms")
 
-    big = X_large.sample(1_000_000, replace=True, random_state=args.seed).reset_index(drop=True)
-    one = X_test.iloc[[0]]
     print("\nthroughput on 1 M rows (median of 3) and single-row latency (median of 50):")
     with tempfile.TemporaryDirectory() as folder:
         for (name, rows), model in models.items():
@@ -156,12 +172,17 @@ def main() -> None:
             surrogates.save(model, Path(folder) / name)
             predictor = surrogates.load(Path(folder) / name, estimator=False)
             for label, answerer in (("estimator", model), ("prediction-only", predictor)):
-                batch_s = statistics.median(timed(lambda a=answerer: a.predict(big))[1]
-                                            for _ in range(3))
-                latency = statistics.median(timed(lambda a=answerer: a.predict(one))[1]
-                                            for _ in range(50))
-                print(f"  {name:18s} {label:16s} {len(big) / batch_s / 1e6:6.2f} M rows/s   "
-                      f"single row {latency * 1e3:6.3f} ms")
+                print_speed(name, label, answerer, big, one)
+    print_speed("default model", "prediction-only",
+                surrogates.load(DEFAULT_MODEL, estimator=False), big, one)
+
+
+def print_speed(name: str, label: str, answerer, big, one) -> None:
+    """One line: rows/s on ``big`` (median of 3) and the latency of ``one`` row (median of 50)."""
+    batch_s = statistics.median(timed(lambda: answerer.predict(big))[1] for _ in range(3))
+    latency = statistics.median(timed(lambda: answerer.predict(one))[1] for _ in range(50))
+    print(f"  {name:18s} {label:16s} {len(big) / batch_s / 1e6:6.2f} M rows/s   "
+          f"single row {latency * 1e3:6.3f} ms", flush=True)
 
 
 if __name__ == "__main__":

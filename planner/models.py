@@ -6,10 +6,14 @@
 ``STORE/<name>`` (its ``current`` version) or a store version
 ``STORE/<name>/v<N>``; without a path, the default model shipped with the
 package, a neural-network ensemble trained on
-``datasets/reference_lhs_1000.parquet``.  Rebuild it with::
+``datasets/reference_lhs_1000.parquet`` and
+``datasets/reference_lhs_20000.parquet`` and tested on
+``datasets/reference_lhs_2000.parquet``.  Rebuild it with::
 
-    magicwear train --data datasets/reference_lhs_1000.parquet --kind nn --seed 0 \\
-        --hidden 128 128 128 --epochs 2000 --lr 1e-3 --weight-decay 1e-3 --batch-size 128 \\
+    magicwear train --data datasets/reference_lhs_1000.parquet \\
+        datasets/reference_lhs_20000.parquet \\
+        --test-data datasets/reference_lhs_2000.parquet --kind nn --seed 0 \\
+        --hidden 64 64 64 --epochs 2000 --lr 2e-3 --weight-decay 1e-3 --batch-size 512 \\
         --patience 150 \\
         --targets crack_growth_mm_per_MGT natural_wear_mm_per_MGT di_per_axle fi_surf \\
                   tgamma_N wear_area_mm2 low_crack_growth_mm_per_MGT \\

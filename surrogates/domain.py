@@ -15,7 +15,7 @@ A query is *in the domain* when
    themselves (each measured to the others, leaving itself out).  A training
    set of more than :data:`MAX_REFERENCE_POINTS` rows is represented by a
    seeded random subset of that many, distances and threshold alike, so that
-   the test costs the same for 4000 or 40 000 training rows (and the model
+   the test costs the same for 1000 or 40 000 training rows (and the model
    folder stores the subset only).
 
 The third test catches the empty corners of a design space: a query inside
@@ -31,7 +31,7 @@ import pandas as pd
 #: distance matrix to this many rows times the training points).
 _NEIGHBOUR_CHUNK = 1024
 #: Most training points the nearness test keeps (a seeded random subset beyond).
-MAX_REFERENCE_POINTS = 4000
+MAX_REFERENCE_POINTS = 1000
 
 
 def _squared_norms(points: np.ndarray) -> np.ndarray:

@@ -1,8 +1,9 @@
 """The shipped reference datasets: complete, stratified, every vehicle preset, no lost rows.
 
-``reference_lhs_1000`` trains the default model; ``reference_lhs_2000`` (another
-seed) is the accuracy benchmark's dataset (``benchmarks/bench_surrogates.py``) and
-``reference_lhs_20000`` (a third seed) its additional training scenarios."""
+``reference_lhs_1000`` and ``reference_lhs_20000`` (seeds 1 and 3) train the default
+model, and ``reference_lhs_2000`` (seed 2) tests it; ``reference_lhs_2000`` is also
+the accuracy benchmark's dataset (``benchmarks/bench_surrogates.py``), with
+``reference_lhs_20000`` its additional training scenarios."""
 
 from pathlib import Path
 

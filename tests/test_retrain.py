@@ -330,3 +330,21 @@ def test_unadjust_inverts_adjust():
     there = calibration.adjust(inputs, answers)
     assert not np.allclose(there["di_per_axle"], answers["di_per_axle"])
     pd.testing.assert_frame_equal(calibration.unadjust(inputs, there), answers)
+
+
+def test_refit_trains_on_every_dataset_the_card_names(tmp_path):
+    from planner.retrain.refit import training_rows
+
+    first, second = tmp_path / "a.parquet", tmp_path / "b.parquet"
+    frame = pd.DataFrame({"radius_m": [300.0, 600.0, 900.0], "tgamma_N": [90.0, 50.0, 30.0],
+                          "converged": True, "error": ""})
+    frame.iloc[:2].to_parquet(first)
+    frame.iloc[2:].assign(converged=[True]).to_parquet(second)
+    card = {"training": {"provenance": {"path": str(first), "additional_datasets": [
+        {"path": str(second)}]}}}
+    base, added, paths = training_rows(card, tmp_path, ["radius_m"], ["tgamma_N"])
+    assert base["radius_m"].tolist() == [300.0, 600.0, 900.0] and added.empty
+    assert paths == [str(first), str(second)]
+    # --refit-data replaces them all
+    base, _, paths = training_rows(card, tmp_path, ["radius_m"], ["tgamma_N"], refit_data=second)
+    assert base["radius_m"].tolist() == [900.0] and paths == [str(second)]

@@ -71,7 +71,7 @@ def extend(dataset, design, selection: dict, out=None, seed: int = 0,
     Returns
     -------
     Path
-        ``out``.
+        The extended dataset (``out``).
 
     Raises
     ------

@@ -191,7 +191,7 @@ def _resolve(path, named_by: str) -> Path:
 
 
 def training_rows(card: dict, version_folder: Path, inputs, targets,
-                  refit_data=None) -> tuple[pd.DataFrame, pd.DataFrame, str]:
+                  refit_data=None) -> tuple[pd.DataFrame, pd.DataFrame, list[str]]:
     """The surrogate's training dataset and the rows earlier refits added.
 
     Parameters
@@ -212,8 +212,8 @@ def training_rows(card: dict, version_folder: Path, inputs, targets,
         The datasets' valid rows, ``inputs`` and ``targets`` only.
     added : DataFrame
         Earlier refits' rows (empty when none).
-    path : str
-        The (first) dataset's path as recorded.
+    paths : list of str
+        The datasets' paths as recorded (the card's own first).
 
     Raises
     ------
@@ -243,7 +243,7 @@ def training_rows(card: dict, version_folder: Path, inputs, targets,
     base = pd.concat(frames, ignore_index=True)
     rows_file = Path(version_folder) / REFIT_ROWS
     added = pd.read_parquet(rows_file)[columns] if rows_file.is_file() else base.iloc[:0]
-    return base, added, str(path)
+    return base, added, [str(each) for each in paths]
 
 
 def refit_surrogate(surrogate, rows: pd.DataFrame):
@@ -344,7 +344,8 @@ def refit(surrogate, obs: Observations, calibration: Calibration, version_folder
     card = surrogate.card_
     inputs = list(surrogate.feature_names_in_)
     targets = [o["name"] for o in card["outputs"]]
-    base, added, path = training_rows(card, version_folder, inputs, targets, refit_data)
+    base, added, paths = training_rows(card, version_folder, inputs, targets, refit_data)
+    path = paths[0]
     bounds = (card.get("domain") or {}).get("bounds") or {}
     scenarios = nearby_scenarios(obs.queries, n, bounds, seed)
     start = time.perf_counter()
@@ -361,7 +362,8 @@ def refit(surrogate, obs: Observations, calibration: Calibration, version_folder
     start = time.perf_counter()
     model = refit_surrogate(surrogate, pd.concat([base, rows], ignore_index=True))
     fitted_s = time.perf_counter() - start
-    say(f"refit: {type(surrogate).__name__} refitted on {len(base)} rows of {path} and "
+    say(f"refit: {type(surrogate).__name__} refitted on {len(base)} rows of "
+        f"{' + '.join(paths)} and "
         f"{len(rows)} added ({len(rows) - len(added)} new) in {fitted_s:.1f} s")
     error = _local_errors(obs, results, ok, inputs, (surrogate, model), calibration)
     if error is not None:
