@@ -162,6 +162,11 @@ def _test_rows(path, datasets, paths, inputs, targets):
     test = surrogates.read_dataset(path)
     _check_columns(path, test, inputs, targets)
     rows, dropped = surrogates.valid_rows(test.frame)
+    for name in targets:
+        bad = int((~np.isfinite(rows[name].to_numpy(dtype=float))).sum())
+        if bad:
+            raise ValueError(f"--test-data {path}: target column {name} holds {bad} NaN or "
+                             "infinite values")
     doe = test.provenance.get("magicwear.doe", {})
     doe = doe if isinstance(doe, dict) else {}
     for train_path, data in zip(paths, datasets):
