@@ -49,8 +49,9 @@ def refine_dataset(path, model, n: int, seed: int = 0, candidates: int | None = 
     Returns
     -------
     (Path, dict)
-        The extended dataset and the selection's summary per criterion
-        (:meth:`surrogates.acquisition.Selection.summary`).
+        The extended dataset and the refinement's record in its metadata
+        (ids, failures, and under ``selection.criteria`` the summary per
+        criterion, :meth:`surrogates.acquisition.Selection.summary`).
 
     Raises
     ------
@@ -62,7 +63,7 @@ def refine_dataset(path, model, n: int, seed: int = 0, candidates: int | None = 
     from highfi.doe.extend import extend
     from highfi.doe.sampling import check_count, sample_with_report
     from highfi.doe.space import parse_space
-    from highfi.doe.store import DOE_KEY, read_json_metadata
+    from highfi.doe.store import DOE_KEY, REFINEMENTS_KEY, read_json_metadata
     from planner.models import load_model
     from planner.decisions import decision_pairs
 
@@ -91,4 +92,4 @@ def refine_dataset(path, model, n: int, seed: int = 0, candidates: int | None = 
     written = extend(path, pool_frame.iloc[selection.index], choice, out=out, seed=seed,
                      workers=workers, scheduler=scheduler, chunk_size=chunk_size,
                      progress=progress)
-    return written, summary
+    return written, read_json_metadata(written, DOE_KEY)[REFINEMENTS_KEY][-1]

@@ -43,6 +43,7 @@ from highfi.constants import GRAVITY_M_PER_S2
 from highfi.damage import DamageParameters, crack_surface_length_mm, severity_category
 from highfi.inputs import INPUTS
 from highfi.vehicle import preset
+from planner.decisions import RAIL_PREFIXES
 from planner.network import SIMULATOR_INPUTS
 from planner.traffic import traffic_mix
 
@@ -136,7 +137,7 @@ RISK_TARGETS = ("crack_growth_mm_per_MGT", "natural_wear_mm_per_MGT", "di_per_ax
 
 
 def _rail_column(name: str, rail: str) -> str:
-    return name if rail == "high" else f"low_{name}"
+    return RAIL_PREFIXES[rail] + name
 
 
 def _check_targets(answers) -> None:

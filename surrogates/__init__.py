@@ -42,7 +42,7 @@ from importlib import import_module
 #: matplotlib (training, tuning and plots import them when called).
 _EXPORTS = {
     "Selection": "acquisition", "select_scenarios": "acquisition",
-    "Dataset": "data", "read_dataset": "data", "valid_rows": "data",
+    "Dataset": "data", "design_of": "data", "read_dataset": "data", "valid_rows": "data",
     "Domain": "domain",
     "NeuralSurrogate": "neural",
     "PolynomialSurrogate": "polynomial",

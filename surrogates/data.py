@@ -47,6 +47,26 @@ class Dataset:
         value = doe.get("spec_sha256") if isinstance(doe, dict) else None
         return str(value) if value is not None else None
 
+    @property
+    def design(self) -> tuple[str | None, int] | None:
+        """(spec fingerprint, seed) of the DOE design the rows come from (:func:`design_of`)."""
+        return design_of(self.provenance)
+
+
+def design_of(provenance: dict) -> tuple[str | None, int] | None:
+    """(spec fingerprint, seed) of a dataset's ``magicwear.doe`` record; None without a seed.
+
+    Two datasets of the same design hold the same scenarios, so one cannot
+    test (or calibrate) a model trained on the other.  ``provenance`` is a
+    dataset's decoded metadata, or a model card's record of its training
+    data; a record without a spec fingerprint gives None in its place.
+    """
+    doe = provenance.get("magicwear.doe")
+    if not isinstance(doe, dict) or doe.get("seed") is None:
+        return None
+    spec = doe.get("spec_sha256")
+    return (None if spec is None else str(spec)), doe["seed"]
+
 
 def read_dataset(path) -> Dataset:
     """Read a Parquet dataset and its schema metadata.

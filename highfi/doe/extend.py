@@ -21,6 +21,7 @@ dataset with the same scenarios.
 from __future__ import annotations
 
 import hashlib
+import json
 import time
 import uuid
 from pathlib import Path
@@ -119,9 +120,8 @@ def extend(dataset, design, selection: dict, out=None, seed: int = 0,
         merged = pa.concat_tables([base.select(schema.names).cast(schema), added.cast(schema)])
         metadata = {DOE_KEY: {**record, REFINEMENTS_KEY: [*record.get(REFINEMENTS_KEY, []),
                                                           entry]}}
-        execution_record = read_json_metadata(dataset, EXECUTION_KEY)
-        if execution_record is not None:
-            metadata[EXECUTION_KEY] = execution_record
+        if EXECUTION_KEY in (base.schema.metadata or {}):
+            metadata[EXECUTION_KEY] = json.loads(base.schema.metadata[EXECUTION_KEY])
         write_atomic(merged.replace_schema_metadata(json_metadata(metadata)), out)
         folder.remove()
     return out

@@ -37,13 +37,12 @@ def run(args) -> int:
     model = surrogates.load(args.model, estimator=True)
     card = model.card_
     provenance = (card.get("training") or {}).get("provenance", {})
-    trained_on = [_design(record) for record in
+    trained_on = [surrogates.design_of(record) for record in
                   (provenance, *provenance.get("additional_datasets", []))]
     frames = []
     for path in args.data:
         dataset = surrogates.read_dataset(path)
-        design = _design(dataset.provenance)
-        if design is not None and design in trained_on:
+        if dataset.design is not None and dataset.design in trained_on:
             raise ValueError(f"{path}: the model was trained on this design (same spec and "
                              "seed); calibrate on scenarios it never saw")
         frames.append(dataset.frame)
@@ -66,11 +65,3 @@ def run(args) -> int:
               f"{entry['scale']:7.2f}")
     print(f"wrote {args.out}")
     return 0
-
-
-def _design(provenance: dict):
-    """(spec fingerprint, seed) of a dataset's DOE record, or None without one."""
-    doe = provenance.get("magicwear.doe")
-    if not isinstance(doe, dict) or doe.get("spec_sha256") is None:
-        return None
-    return doe["spec_sha256"], doe.get("seed")

@@ -116,21 +116,21 @@ def _run(args) -> int:
 
 
 def _refine(args) -> int:
-    from highfi.doe import info
+    import pyarrow.parquet as pq
+
     from planner.refine import refine_dataset
 
-    out, summary = refine_dataset(args.path, args.model, args.n, seed=args.seed,
-                                  candidates=args.candidates,
-                                  decision_share=args.decision_share, out=args.out,
-                                  workers=args.workers, scheduler=args.scheduler,
-                                  chunk_size=args.chunk_size, progress=not args.no_progress)
-    report = info(out)
-    added = report["refinements"][-1]
+    out, added = refine_dataset(args.path, args.model, args.n, seed=args.seed,
+                                candidates=args.candidates,
+                                decision_share=args.decision_share, out=args.out,
+                                workers=args.workers, scheduler=args.scheduler,
+                                chunk_size=args.chunk_size, progress=not args.no_progress)
+    criteria = added["selection"]["criteria"]
     print(f"{out}: {added['n']} scenarios added (ids {added['first_id']}-{added['last_id']}: "
-          f"{summary['decision']['n']} where the grinding decision is in doubt, "
-          f"{summary['disagreement']['n']} where the ensemble disagrees most; "
+          f"{criteria['decision']['n']} where the grinding decision is in doubt, "
+          f"{criteria['disagreement']['n']} where the ensemble disagrees most; "
           f"{added['failures']['failed']} failed, {added['failures']['not_converged']} not "
-          f"converged), {report['rows']} in all")
+          f"converged), {pq.read_metadata(out).num_rows} in all")
     return 0
 
 

@@ -167,22 +167,18 @@ def _test_rows(path, datasets, paths, inputs, targets):
         if bad:
             raise ValueError(f"--test-data {path}: target column {name} holds {bad} NaN or "
                              "infinite values")
-    doe = test.provenance.get("magicwear.doe", {})
-    doe = doe if isinstance(doe, dict) else {}
     for train_path, data in zip(paths, datasets):
-        train_doe = data.provenance.get("magicwear.doe", {})
-        if (isinstance(train_doe, dict) and doe.get("seed") is not None
-                and data.spec_sha256 == test.spec_sha256
-                and train_doe.get("seed") == doe.get("seed")):
+        if test.design is not None and test.design == data.design:
             raise ValueError(f"--test-data {path} is the design of {train_path} (same spec "
-                             f"and seed {doe['seed']}): test on another seed")
+                             f"and seed {test.design[1]}): test on another seed")
     training = pd.concat([data.frame[inputs] for data in datasets], ignore_index=True)
     shared = rows[inputs].merge(training.drop_duplicates(), how="inner")
     if len(shared):
         raise ValueError(f"--test-data {path}: {len(shared)} of its scenarios are training "
                          "rows too")
     record = {"test_data": str(path), "test_dropped_rows": dropped,
-              "test_spec_sha256": test.spec_sha256, "test_seed": doe.get("seed")}
+              "test_spec_sha256": test.spec_sha256,
+              "test_seed": None if test.design is None else test.design[1]}
     return (rows[inputs].reset_index(drop=True), rows[targets].reset_index(drop=True),
             record)
 
