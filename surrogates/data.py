@@ -86,6 +86,8 @@ def read_dataset(path) -> Dataset:
 
     try:
         table = pq.read_table(path)
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such file") from None
     except (pa.ArrowInvalid, pa.ArrowException) as error:
         reason = " ".join(str(error).split())
         raise ValueError(f"{path}: not a readable Parquet file ({reason})") from None

@@ -195,3 +195,14 @@ def test_train_reports_the_grinding_decision_per_rail(tmp_path, capsys):
         (truth.crack_growth_mm_per_MGT > truth.natural_wear_mm_per_MGT).sum())
     assert f"grinding decision, high rail: agrees on {decisions['high']['agree']:.1%} of 40" \
         in printed
+
+
+def test_a_missing_dataset_is_named_in_one_line(dataset, tmp_path, capsys):
+    path, _ = dataset
+    for args in (["--data", str(tmp_path / "absent.parquet")],
+                 ["--data", str(path), "--test-data", str(tmp_path / "absent.parquet")]):
+        assert main(["train", *args, "--targets", "wear_area_mm2", "--kind", "poly",
+                     "--out", str(tmp_path / "m")]) == 2
+        assert capsys.readouterr().err == (f"magicwear train: error: {tmp_path / 'absent.parquet'}"
+                                           f": no such file\n")
+
