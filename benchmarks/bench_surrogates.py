@@ -24,9 +24,12 @@ set, as estimators and as the prediction-only models the planner loads
 (three 64-wide layers, five members).
 
 Targets: the network R² >= 0.98 on log worn area and T-gamma, >= 0.95 on the
-damage index and crack growth (held-out 20 % of a 2000-scenario dataset);
-throughput >= 1 M rows/s (polynomial) and >= 200 k rows/s (network); single-row
-latency < 1 ms.
+damage index and crack growth (held-out 20 % of a 2000-scenario dataset); the
+default model's prediction-only path >= 1 M rows/s on one core for the 1 M-row
+batch and a single row in at most 0.3 ms.  The default model's ensemble pass
+is also timed alone, against the previous pass (each member over 8192-row
+chunks) in the same run, with the bound that this core's matrix products put
+on it.
 
 Last, the shipped default model (``planner/data/default_model``, what the
 planner and the service answer with), prediction-only: its throughput on
@@ -49,6 +52,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 
 ROOT = Path(__file__).resolve().parents[1]
 DATASETS = ROOT / "datasets"
@@ -118,8 +122,9 @@ def main() -> None:
         poly = surrogates.PolynomialSurrogate(degree=2).fit(X_large, y_large)
         print("\nthroughput on 1 M rows (median of 3) and single-row latency (median of 50):")
         print_speed("poly (degree 2)", "estimator", poly, big, one)
-        print_speed("default model", "prediction-only",
-                    surrogates.load(DEFAULT_MODEL, estimator=False), big, one)
+        default = surrogates.load(DEFAULT_MODEL, estimator=False)
+        print_speed("default model", "prediction-only", default, big, one)
+        print_forward_pass(default, big)
         return
     models = {("poly (degree 2)", small): surrogates.PolynomialSurrogate(degree=2),
               ("neural 64x3", small): surrogates.NeuralSurrogate(seed=args.seed, **NETWORK),
@@ -173,16 +178,57 @@ def main() -> None:
             predictor = surrogates.load(Path(folder) / name, estimator=False)
             for label, answerer in (("estimator", model), ("prediction-only", predictor)):
                 print_speed(name, label, answerer, big, one)
-    print_speed("default model", "prediction-only",
-                surrogates.load(DEFAULT_MODEL, estimator=False), big, one)
+    default = surrogates.load(DEFAULT_MODEL, estimator=False)
+    print_speed("default model", "prediction-only", default, big, one)
+    print_forward_pass(default, big)
 
 
+@threadpool_limits.wrap(limits=1)
+def print_forward_pass(model, big) -> None:
+    """The default model's ensemble pass alone on the encoded 1 M rows: blocked
+    (the shipped path) against the previous one (each member over 8192-row
+    chunks), and the bound that this core's matrix products put on it; BLAS
+    on one thread."""
+    from surrogates.predictors import forward
+
+    Z = np.ascontiguousarray(model._encode(*model._predict_inputs(big)[:2]), dtype=np.float32)
+    blocked_s = statistics.median(timed(lambda: model._predict_core(Z, True))[1]
+                                  for _ in range(3))
+
+    def chunked():
+        for start in range(0, len(Z), 8192):
+            np.stack([forward(layers, Z[start:start + 8192]) for layers in model.members_])
+
+    chunked_s = statistics.median(timed(chunked)[1] for _ in range(3))
+    flops = 2 * len(model.members_) * sum(w.size for w, _ in model.members_[0])
+    a = np.ones((1024, 64), np.float32)
+    b = np.ones((64, 64), np.float32)
+    product_s = statistics.median(timed(lambda: [a @ b for _ in range(200)])[1]
+                                  for _ in range(5))
+    rate = 200 * 2 * a.shape[0] * 64 * 64 / product_s
+    print(f"  ensemble pass, blocked (1024-row buffers) {len(Z) / blocked_s / 1e6:6.2f} M rows/s; "
+          f"per member on 8192-row chunks (previous) {len(Z) / chunked_s / 1e6:6.2f} M rows/s; "
+          f"ratio {chunked_s / blocked_s:.2f}")
+    print(f"  {flops} floating-point operations a row; this core's 1024x64 @ 64x64 "
+          f"products run at {rate / 1e9:.1f} GFLOP/s, which bounds the ensemble at "
+          f"{rate / flops / 1e6:.2f} M rows/s", flush=True)
+
+
+@threadpool_limits.wrap(limits=1)
 def print_speed(name: str, label: str, answerer, big, one) -> None:
-    """One line: rows/s on ``big`` (median of 3) and the latency of ``one`` row (median of 50)."""
+    """One line: rows/s on ``big`` (median of 3) and the latency of ``one`` row (median
+    of 50) as a DataFrame and, for prediction-only models, as a mapping of column to
+    one-element array (the service's query, ``predict_columns``); BLAS on one thread."""
     batch_s = statistics.median(timed(lambda: answerer.predict(big))[1] for _ in range(3))
     latency = statistics.median(timed(lambda: answerer.predict(one))[1] for _ in range(50))
-    print(f"  {name:18s} {label:16s} {len(big) / batch_s / 1e6:6.2f} M rows/s   "
-          f"single row {latency * 1e3:6.3f} ms", flush=True)
+    line = (f"  {name:18s} {label:16s} {len(big) / batch_s / 1e6:6.2f} M rows/s   "
+            f"single row {latency * 1e3:6.3f} ms")
+    if label == "prediction-only":
+        query = {column: one[column].to_numpy() for column in one.columns}
+        mapping = statistics.median(timed(lambda: answerer.predict_columns(query))[1]
+                                    for _ in range(50))
+        line += f" (as a mapping, with the domain test: {mapping * 1e3:6.3f} ms)"
+    print(line, flush=True)
 
 
 if __name__ == "__main__":

@@ -45,6 +45,12 @@ def _column_array(X, name: str, dtype=None) -> np.ndarray:
     return np.asarray(column, dtype=dtype)
 
 
+def _frame_columns(X: pd.DataFrame, names: list[str]) -> list[np.ndarray]:
+    """Columns ``names`` of a DataFrame as object arrays, from one conversion of the frame."""
+    values = X.to_numpy(dtype=object)
+    return [values[:, X.columns.get_loc(name)] for name in names]
+
+
 def _category_texts(column, name: str) -> np.ndarray:
     """A categorical input's values (Series or array-like) as text; missing ones refused.
 
@@ -122,10 +128,17 @@ class Predictor:
             if missing:
                 raise ValueError(f"missing input column(s): {', '.join(missing)}")
         n = len(X) if isinstance(X, pd.DataFrame) else len(X[(numeric + categorical)[0]])
+        columns = X
+        if not fitting and isinstance(X, pd.DataFrame) and n <= FEW_ROWS \
+                and X.columns.is_unique:
+            # A few queries: the frame converted once, not a Series per column
+            # (pandas' column access costs tens of microseconds a column).
+            columns = dict(zip(numeric + categorical,
+                               _frame_columns(X, numeric + categorical)))
         try:  # column by column: cheaper than a sub-frame for the small batches of queries
             raw = np.empty((n, len(numeric)))
             for j, name in enumerate(numeric):
-                raw[:, j] = _column_array(X, name, float)
+                raw[:, j] = _column_array(columns, name, float)
         except (TypeError, ValueError):
             bad = [name for name in numeric if not _is_numeric(X[name])]
             raise ValueError(f"input column {', '.join(bad) or numeric[0]} must be "
@@ -136,7 +149,7 @@ class Predictor:
             raise ValueError(f"input column {', '.join(bad)} holds NaN or infinite values")
         cat = np.empty((n, len(categorical)), dtype=object)
         for j, name in enumerate(categorical):
-            cat[:, j] = _category_texts(X[name], name)
+            cat[:, j] = _category_texts(columns[name], name)
         return numeric, categorical, raw, cat
 
     def _log_scale(self, raw):
