@@ -11,14 +11,8 @@ import numpy as np
 
 from ._predictor import Predictor
 
-#: Rows per block of the networks' forward pass: a block's activations
-#: (1024 rows x 64 float32, 256 kB a layer) stay in the core's L2 cache, where
-#: the bias, the activation and the next product find them (blocks of 8192
-#: rows ran 2.8 times slower, ``benchmarks/bench_surrogates.py``).
-_NETWORK_BLOCK = 1024
-#: Up to this many rows the members run together, one batched product per
-#: layer (:func:`stack_members`): a single query pays one call per layer.
-_STACKED_ROWS = 64
+#: Rows per block of the networks' forward pass (keeps the activations in cache).
+_NETWORK_CHUNK = 8192
 #: Rows per block of the response surface: the monomial features stay in the CPU cache.
 _POLYNOMIAL_CHUNK = 1024
 
@@ -45,65 +39,6 @@ def forward(layers, x: np.ndarray) -> np.ndarray:
         if i < last:
             h *= 0.5 * (1.0 + np.tanh(0.5 * h))   # SiLU: h * sigmoid(h), overflow-free
     return h
-
-
-def _silu_in_place(h: np.ndarray, work: np.ndarray) -> None:
-    """``h *= sigmoid(h)`` through ``work`` (same shape), as ``h (1 + tanh(h / 2)) / 2``."""
-    np.multiply(h, 0.5, out=work)
-    np.tanh(work, out=work)
-    work += 1.0
-    work *= 0.5
-    h *= work
-
-
-def transposed_members(members) -> list[list[tuple[np.ndarray, np.ndarray]]]:
-    """Per member and layer, the weight transposed to (in, out), contiguous, and the bias."""
-    return [[(np.ascontiguousarray(weight.T), bias) for weight, bias in layers]
-            for layers in members]
-
-
-def ensemble_blocks(members_t, x: np.ndarray, mean: np.ndarray, std: np.ndarray | None) -> None:
-    """The ensemble's mean (and spread) over float32 rows ``x``, block by block.
-
-    Each block of :data:`_NETWORK_BLOCK` rows runs through every member in
-    preallocated float32 buffers (product into the buffer, bias and SiLU in
-    place), so that no temporary of the batch's size is made and the
-    activations stay in cache; the members' answers of the block are then
-    reduced to their mean and standard deviation (ddof 1) in float64.
-
-    Parameters
-    ----------
-    members_t : list
-        :func:`transposed_members` of the ensemble.
-    x : ndarray, shape (n, in), float32
-    mean : ndarray, shape (n, out)
-        Receives the members' mean.
-    std : ndarray of the same shape, or None
-        Receives their standard deviation (NaN with one member).
-    """
-    widths = [weight.shape[1] for weight, _ in members_t[0]]
-    last = len(widths) - 1
-    block = min(_NETWORK_BLOCK, len(x))
-    layer_out = [np.empty((block, w), np.float32) for w in widths]
-    work = [np.empty((block, w), np.float32) for w in widths[:-1]]
-    answers = np.empty((len(members_t), block, widths[-1]), np.float32)
-    for start in range(0, len(x), block):
-        rows = x[start:start + block]
-        r = len(rows)
-        for m, layers in enumerate(members_t):
-            h = rows
-            for i, (weight, bias) in enumerate(layers):
-                out = layer_out[i][:r]
-                np.matmul(h, weight, out=out)
-                out += bias
-                if i < last:
-                    _silu_in_place(out, work[i][:r])
-                h = out
-            answers[m, :r] = h
-        mean[start:start + r] = answers[:, :r].mean(axis=0, dtype=np.float64)
-        if std is not None:
-            std[start:start + r] = (answers[:, :r].std(axis=0, ddof=1, dtype=np.float64)
-                                    if len(members_t) > 1 else np.nan)
 
 
 def stack_members(members) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -136,19 +71,23 @@ class NeuralPredictor(Predictor):
 
     def _predict_core(self, Z, return_std):
         x = np.ascontiguousarray(Z, dtype=np.float32)
-        if len(x) <= _STACKED_ROWS:
-            preds = forward(self._derived("members", self.members_, stack_members), x)
-            mean = preds.mean(axis=0, dtype=np.float64)
-            if not return_std:
-                return mean, None
-            if len(self.members_) < 2:
-                return mean, np.full_like(mean, np.nan)
-            return mean, preds.std(axis=0, ddof=1, dtype=np.float64)
-        mean = np.empty((len(x), len(self.target_names_)))
-        std = np.empty_like(mean) if return_std else None
-        ensemble_blocks(self._derived("transposed", self.members_, transposed_members), x,
-                        mean, std)
-        return mean, std
+        members = len(self.members_)
+        preds = np.empty((members, Z.shape[0], len(self.target_names_)))
+        for start in range(0, Z.shape[0], _NETWORK_CHUNK):
+            block = x[start:start + _NETWORK_CHUNK]
+            stop = start + len(block)
+            if len(block) * members <= _NETWORK_CHUNK:   # few rows: one product per layer
+                preds[:, start:stop] = forward(
+                    self._derived("members", self.members_, stack_members), block)
+            else:   # many: member by member, so that the activations stay in cache
+                for m, layers in enumerate(self.members_):
+                    preds[m, start:stop] = forward(layers, block)
+        mean = preds.mean(axis=0)
+        if not return_std:
+            return mean, None
+        if len(self.members_) < 2:
+            return mean, np.full_like(mean, np.nan)
+        return mean, preds.std(axis=0, ddof=1)
 
 
 def monomials(n_numeric: int, groups: list[int], degree: int, interactions: bool):

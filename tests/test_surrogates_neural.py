@@ -96,29 +96,3 @@ def test_numpy_forward_pass_matches_the_torch_network():
         expected = net(x).numpy()
     np.testing.assert_allclose(forward(layer_arrays(net), x.numpy()), expected, rtol=1e-5,
                                atol=1e-6)
-
-
-@pytest.mark.parametrize("rows", [1, 64, 65, 2500])
-def test_blocked_ensemble_pass_matches_each_member_forward(rows):
-    """Single queries (stacked members) and batches of several blocks (1024-row
-    buffers, a partial last block) give the per-member forward pass's mean and
-    spread."""
-    from surrogates.predictors import (NeuralPredictor, ensemble_blocks, forward,
-                                       transposed_members)
-
-    rng = np.random.default_rng(rows)
-    members = [[(rng.standard_normal((8, 5)).astype(np.float32),
-                 rng.standard_normal(8).astype(np.float32)),
-                (rng.standard_normal((3, 8)).astype(np.float32),
-                 rng.standard_normal(3).astype(np.float32))] for _ in range(4)]
-    x = rng.standard_normal((rows, 5)).astype(np.float32)
-    each = np.stack([forward(layers, x) for layers in members]).astype(np.float64)
-    model = NeuralPredictor()
-    model.members_, model.target_names_ = members, ["a", "b", "c"]
-    mean, std = model._predict_core(x, True)
-    np.testing.assert_allclose(mean, each.mean(axis=0), rtol=1e-5, atol=1e-6)
-    np.testing.assert_allclose(std, each.std(axis=0, ddof=1), rtol=1e-4, atol=1e-6)
-    alone = np.empty((rows, 3))
-    ensemble_blocks(transposed_members(members[:1]), x, alone, spread := np.empty((rows, 3)))
-    np.testing.assert_allclose(alone, each[0], rtol=1e-5, atol=1e-6)
-    assert np.isnan(spread).all()
