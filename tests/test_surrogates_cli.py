@@ -9,7 +9,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from planner.cli import main
-from surrogates import load
+from surrogates import interval_coverage, load, valid_rows
 
 
 @pytest.fixture()
@@ -161,6 +161,12 @@ def test_train_with_independent_test_data_fits_every_row_and_tests_on_the_other(
     held_out = json.loads((out / "model.json").read_text())["metrics"]["held_out"]
     assert (held_out["n_train"], held_out["n_test"], held_out["test_seed"]) == (117, 117, 5)
     assert held_out["targets"]["wear_area_mm2"]["r2_transformed"] > 0.99
+    # the interval's coverage of the test rows, as the saved model gives it again
+    test, _ = valid_rows(pd.read_parquet(test_path))
+    coverage = interval_coverage(load(out), test[["radius_m", "speed_kmh", "vehicle"]],
+                                 test[["wear_area_mm2"]])
+    assert held_out["targets"]["wear_area_mm2"]["inside_90_interval"] == pytest.approx(
+        coverage["wear_area_mm2"], abs=1e-12)
     # the same design (spec and seed) or a shared scenario is not a test
     same = _with_seed(other, tmp_path / "same_seed.parquet", 4)
     assert main(["train", "--data", str(path), "--test-data", str(same), "--targets",

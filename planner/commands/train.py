@@ -134,10 +134,14 @@ def run(args) -> int:
         print(f"grinding decision, {rail} rail: agrees on {score['agree']:.1%} of "
               f"{score['n']}; removal needed on {score['removal_needed']}, found "
               f"{score['found']}, {score['false_alarms']} false alarms")
+    coverage = surrogates.interval_coverage(model, X_test, y_test)
+    print("test rows inside the 90 % interval (mean +- 1.645 std): "
+          + ", ".join(f"{target} {share:.3f}" for target, share in coverage.items()))
     if args.parity:
         surrogates.parity_plot(y_test, predicted, args.parity, model.transforms_,
                                title=f"{kind}, {described}")
     metrics = {target: {key: _clean(value) for key, value in row.items()}
+               | {"inside_90_interval": _clean(coverage[target])}
                for target, row in table.to_dict(orient="index").items()}
     metrics = {"held_out": {"n_train": len(X_train), "n_test": len(X_test), **held,
                             "targets": metrics, "decisions": decisions},
