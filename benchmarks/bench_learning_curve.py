@@ -1,7 +1,7 @@
 """Benchmark: the surrogates' learning curve, held-out R² per target against training rows.
 
 Nested training sets drawn from the converged rows of
-``datasets/reference_lhs_8000.parquet`` (seed 3 of the default design
+``datasets/reference_lhs_20000.parquet`` (seed 3 of the default design
 space) at :data:`SIZES` rows; every model is tested on all converged rows
 of ``datasets/reference_lhs_2000.parquet`` (seed 2, an independent
 hypercube).  The network recipe is :data:`RECIPE` (the one of
@@ -28,10 +28,15 @@ import pandas as pd
 from bench_refine import RECIPE, TARGETS, training_rows
 
 ROOT = Path(__file__).resolve().parents[1]
-TRAIN = ROOT / "datasets" / "reference_lhs_8000.parquet"
+TRAIN = ROOT / "datasets" / "reference_lhs_20000.parquet"
 TEST = ROOT / "datasets" / "reference_lhs_2000.parquet"
 FIGURE = ROOT / "docs" / "figures" / "learning_curve.png"
-SIZES = (250, 500, 1000, 2000, 4000, 7000)
+SIZES = (250, 500, 1000, 2000, 4000, 8000, 16000)
+#: Crack growth is zero where T-gamma stays below the energy index's threshold:
+#: the test set holds zeros that a small training subset may not, and a log
+#: transform chosen on it could not score them; asinh at every size, as the
+#: default model chooses on its full training set.
+TRANSFORMS = {"crack_growth_mm_per_MGT": "asinh", "low_crack_growth_mm_per_MGT": "asinh"}
 #: Held-out R² the default model is to reach (transformed scale).
 GOALS = {**{f"{rail}{name}": 0.98 for rail in ("", "low_")
             for name in ("wear_area_mm2", "tgamma_N")},
@@ -56,8 +61,8 @@ def main() -> None:
     parts = []
     for size in args.sizes:
         start = time.perf_counter()
-        part = surrogates.learning_curve(surrogates.NeuralSurrogate(seed=args.seed, **RECIPE),
-                                         X, y, sizes=(size,), seed=args.seed,
+        model = surrogates.NeuralSurrogate(seed=args.seed, transforms=TRANSFORMS, **RECIPE)
+        part = surrogates.learning_curve(model, X, y, sizes=(size,), seed=args.seed,
                                          test=(X_test, y_test))
         parts.append(part)
         print(f"  {size:6d} rows: fitted and tested in {time.perf_counter() - start:.0f} s",

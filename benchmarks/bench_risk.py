@@ -8,7 +8,7 @@ repeating the shipped example network under new curve ids, then times
 - and, in this process, the network validation and :func:`planner.risk.curve_risk`
   alone with the model already loaded.
 
-Target: at most 2 s for the whole command on 10 000 curves.
+Target: at most 1 s for the whole command on 10 000 curves.
 
 Run: ``python benchmarks/bench_risk.py [--curves 10000]``
 """
@@ -77,7 +77,7 @@ def main() -> None:
     print(f"machine: {os.cpu_count()} cores; network of {args.curves} curves, "
           f"{len(network)} curve-rail rows")
     print(f"magicwear risk, whole command: median {statistics.median(walls):.2f} s over "
-          f"{args.repeats} runs (target <= 2 s)")
+          f"{args.repeats} runs (target <= 1 s)")
     print(f"  in process: model load {load_s:.2f} s, validation {validate_s:.2f} s, "
           f"risk {risk_s:.2f} s")
 

@@ -10,9 +10,9 @@ fitted twice where it can be:
   noise, fitted on the transformed targets with the polynomial's encoding of
   the inputs): the same rows for all three;
 - on the 80 % plus the scenarios of ``--extra`` (default: the shipped
-  ``datasets/reference_lhs_8000.parquet``, 8000 scenarios of the same
+  ``datasets/reference_lhs_20000.parquet``, 20 000 scenarios of the same
   space from another seed of the Latin hypercube): the polynomial and the
-  network.  A Gaussian process does not scale to 9600 rows (its fit is
+  network.  A Gaussian process does not scale to 20 000 rows (its fit is
   cubic in the rows).
 
 Reported: R² per target on the held-out rows, in the target's units and on
@@ -27,9 +27,8 @@ Targets: the network R² >= 0.98 on log worn area and T-gamma, >= 0.95 on the
 damage index and crack growth (held-out 20 % of a 2000-scenario dataset); the
 default model's prediction-only path >= 1 M rows/s on one core for the 1 M-row
 batch and a single row in at most 0.3 ms.  The default model's ensemble pass
-is also timed alone, against the previous pass (each member over 8192-row
-chunks) in the same run, with the bound that this core's matrix products put
-on it.
+is also timed alone, with the bound that this core's matrix products put on
+it (the rows per second that its floating-point operations allow).
 
 Last, the shipped default model (``planner/data/default_model``, what the
 planner and the service answer with), prediction-only: its throughput on
@@ -58,7 +57,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DATASETS = ROOT / "datasets"
 DEFAULT_MODEL = ROOT / "planner" / "data" / "default_model"
 DATA = DATASETS / "reference_lhs_2000.parquet"
-EXTRA = DATASETS / "reference_lhs_8000.parquet"
+EXTRA = DATASETS / "reference_lhs_20000.parquet"
 #: The network ensemble's hyper-parameters.
 NETWORK = dict(hidden=(64, 64, 64), epochs=2000, lr=2e-3, weight_decay=1e-3, batch_size=512,
                patience=150, ensemble=5)
@@ -185,32 +184,19 @@ def main() -> None:
 
 @threadpool_limits.wrap(limits=1)
 def print_forward_pass(model, big) -> None:
-    """The default model's ensemble pass alone on the encoded 1 M rows: blocked
-    (the shipped path) against the previous one (each member over 8192-row
-    chunks), and the bound that this core's matrix products put on it; BLAS
-    on one thread."""
-    from surrogates.predictors import forward
-
+    """The default model's ensemble pass alone on the encoded 1 M rows, and the
+    bound that this core's matrix products put on it; BLAS on one thread."""
     Z = np.ascontiguousarray(model._encode(*model._predict_inputs(big)[:2]), dtype=np.float32)
-    blocked_s = statistics.median(timed(lambda: model._predict_core(Z, True))[1]
-                                  for _ in range(3))
-
-    def chunked():
-        for start in range(0, len(Z), 8192):
-            np.stack([forward(layers, Z[start:start + 8192]) for layers in model.members_])
-
-    chunked_s = statistics.median(timed(chunked)[1] for _ in range(3))
+    pass_s = statistics.median(timed(lambda: model._predict_core(Z, True))[1] for _ in range(3))
     flops = 2 * len(model.members_) * sum(w.size for w, _ in model.members_[0])
-    a = np.ones((1024, 64), np.float32)
+    a = np.ones((8192, 64), np.float32)
     b = np.ones((64, 64), np.float32)
-    product_s = statistics.median(timed(lambda: [a @ b for _ in range(200)])[1]
+    product_s = statistics.median(timed(lambda: [a @ b for _ in range(50)])[1]
                                   for _ in range(5))
-    rate = 200 * 2 * a.shape[0] * 64 * 64 / product_s
-    print(f"  ensemble pass, blocked (1024-row buffers) {len(Z) / blocked_s / 1e6:6.2f} M rows/s; "
-          f"per member on 8192-row chunks (previous) {len(Z) / chunked_s / 1e6:6.2f} M rows/s; "
-          f"ratio {chunked_s / blocked_s:.2f}")
-    print(f"  {flops} floating-point operations a row; this core's 1024x64 @ 64x64 "
-          f"products run at {rate / 1e9:.1f} GFLOP/s, which bounds the ensemble at "
+    rate = 50 * 2 * a.shape[0] * 64 * 64 / product_s
+    print(f"  ensemble pass alone (encoded float32 rows) {len(Z) / pass_s / 1e6:6.2f} M rows/s; "
+          f"{flops} floating-point operations a row in its matrix products, which this "
+          f"core's 8192x64 @ 64x64 products run at {rate / 1e9:.1f} GFLOP/s: at most "
           f"{rate / flops / 1e6:.2f} M rows/s", flush=True)
 
 

@@ -1,9 +1,9 @@
 """The shipped reference datasets: complete, stratified, every vehicle preset, no lost rows.
 
-``reference_lhs_1000`` and ``reference_lhs_8000`` (seeds 1 and 3) train the default
+``reference_lhs_1000`` and ``reference_lhs_20000`` (seeds 1 and 3) train the default
 model, and ``reference_lhs_2000`` (seed 2) tests it; ``reference_lhs_2000`` is also
 the accuracy benchmark's dataset (``benchmarks/bench_surrogates.py``), with
-``reference_lhs_8000`` its additional training scenarios."""
+``reference_lhs_20000`` its additional training scenarios."""
 
 from pathlib import Path
 
@@ -22,7 +22,7 @@ DATASETS = Path(__file__).resolve().parents[1] / "datasets"
 SPACE = DATASETS / "default_space.toml"
 #: Shipped dataset -> (scenarios, seed of its Latin hypercube).
 REFERENCES = {"reference_lhs_1000.parquet": (1000, 1), "reference_lhs_2000.parquet": (2000, 2),
-              "reference_lhs_8000.parquet": (8000, 3)}
+              "reference_lhs_20000.parquet": (20000, 3)}
 
 
 @pytest.fixture(scope="module", params=sorted(REFERENCES))
