@@ -238,3 +238,20 @@ def test_small_and_large_batches_read_categories_alike():
         holed.loc[2, "vehicle"] = None
         with pytest.raises(ValueError, match="input column vehicle holds missing values"):
             model.predict(holed)
+
+
+@pytest.mark.parametrize("rows", [1, 500])
+def test_a_few_rows_and_many_answer_alike_and_name_a_non_numeric_column(rows):
+    """Up to surrogates.domain.FEW_ROWS rows a DataFrame is read in one conversion, beyond
+    it a column at a time: the same answers, the same one-line error."""
+    X, y = _quadratic_frame()
+    model = PolynomialSurrogate().fit(X, y)
+    query, _ = _quadratic_frame(rows, seed=3)
+    reordered = query.assign(note="extra")[["note"] + list(query.columns[::-1])]
+    np.testing.assert_array_equal(model.predict(reordered), model.predict(query))
+    one_by_one = np.vstack([model.predict(query.iloc[[i]]) for i in range(min(rows, 5))])
+    np.testing.assert_allclose(one_by_one, model.predict(query)[:len(one_by_one)], rtol=1e-12)
+    texts = query.astype({"speed_kmh": object})
+    texts.loc[0, "speed_kmh"] = "fast"
+    with pytest.raises(ValueError, match="^input column speed_kmh must be numeric$"):
+        model.predict(texts)
