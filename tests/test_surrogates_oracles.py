@@ -183,6 +183,16 @@ def _encoded(frame, train):
     return np.column_stack([scaler.transform(frame[numeric]), one_hot])
 
 
+def _bounds(numeric):
+    """The training box the domain should hold: beyond each end of an input the mean
+    spacing, or twice the mean gap of the five values at that end where that is wider."""
+    spacing = np.ptp(numeric, axis=0) / (len(numeric) - 1)
+    ordered = np.sort(numeric, axis=0)
+    below = np.maximum(spacing, 2 * (ordered[4] - ordered[0]) / 4)
+    above = np.maximum(spacing, 2 * (ordered[-1] - ordered[-5]) / 4)
+    return ordered[0] - below, ordered[-1] + above
+
+
 @pytest.mark.parametrize("k, quantile", [(5, 0.99), (1, 0.9), (8, 0.5)])
 def test_domain_neighbour_distances_and_decisions_are_the_kd_trees(k, quantile):
     train = _l_shaped(400, seed=k)
@@ -205,15 +215,9 @@ def test_domain_neighbour_distances_and_decisions_are_the_kd_trees(k, quantile):
     distance = distance if k == 1 else distance[:, -1]
     np.testing.assert_allclose(model.domain_.neighbour_distance(Zq), distance, rtol=1e-9,
                                atol=1e-12)
-    numeric = train[["a_m", "b_N", "c_mm"]].to_numpy()
-    spacing = np.ptp(numeric, axis=0) / (len(train) - 1)
-    # The margin beyond each end: the mean spacing, or twice the mean gap of the five
-    # values at that end where that is wider.
-    ordered = np.sort(numeric, axis=0)
-    below = np.maximum(spacing, 2 * (ordered[4] - ordered[0]) / 4)
-    above = np.maximum(spacing, 2 * (ordered[-1] - ordered[-5]) / 4)
-    boxed = ((queries[["a_m", "b_N", "c_mm"]].to_numpy() >= numeric.min(axis=0) - below)
-             & (queries[["a_m", "b_N", "c_mm"]].to_numpy() <= numeric.max(axis=0) + above))
+    low, high = _bounds(train[["a_m", "b_N", "c_mm"]].to_numpy())
+    boxed = ((queries[["a_m", "b_N", "c_mm"]].to_numpy() >= low)
+             & (queries[["a_m", "b_N", "c_mm"]].to_numpy() <= high))
     expected = boxed.all(axis=1) & (distance <= threshold)
     frame = model.predict_frame(queries)
     assert 0 < expected.sum() < len(expected) and (~boxed.all(axis=1)).any()
@@ -241,8 +245,5 @@ def test_a_large_training_set_keeps_a_seeded_subset_for_the_nearness_test(monkey
     own, _ = cKDTree(reference).query(reference, 6)
     assert model.domain_.threshold == pytest.approx(np.quantile(own[:, 5], 0.99), rel=1e-12)
     # the bounds still come from every training row
-    numeric = train[["a_m", "b_N", "c_mm"]].to_numpy()
-    spacing = np.ptp(numeric, axis=0) / (len(train) - 1)
-    ordered = np.sort(numeric, axis=0)
-    below = np.maximum(spacing, 2 * (ordered[4] - ordered[0]) / 4)
-    np.testing.assert_allclose(model.domain_.low, numeric.min(axis=0) - below, rtol=1e-12)
+    low, _ = _bounds(train[["a_m", "b_N", "c_mm"]].to_numpy())
+    np.testing.assert_allclose(model.domain_.low, low, rtol=1e-12)
