@@ -131,6 +131,27 @@ def test_severe_region_needs_its_work_density_where_a_threshold_is_set():
         jendel_wear_coefficient(below, 0.35, H260, params=rolling, work_density_Pa=-1.0)
 
 
+def test_seizure_region_needs_its_work_density_where_a_threshold_is_set():
+    # The USFD twin-disc severe/catastrophic transition, 77.2 N/mm^2 (Braghin et al.,
+    # Wear 261, 2006), on Jendel's map otherwise (seizure at any slip velocity).
+    rolling = replace(LAB, seizure_work_density_N_per_mm2=77.2)
+    above = 77.2e6
+    # Above 0.8 H at 0.1 m/s of slip (Jendel's mild velocity region): mild below the
+    # work-density band, seizure above it, halfway on the threshold.
+    k = jendel_wear_coefficient(3e9, 0.1, H260, params=rolling,
+                                work_density_Pa=[10e6, above / 1.5, above, above * 1.5, 300e6])
+    assert k.tolist() == pytest.approx([K2, K2, 0.5 * (K2 + K1), K1, K1])
+    # In the severe velocity band the cell below the threshold keeps the severe region.
+    assert jendel_wear_coefficient(3e9, 0.4, H260, params=rolling,
+                                   work_density_Pa=20e6) == pytest.approx(K3)
+    # No work density given, or no threshold (Jendel's map): pressure alone.
+    assert jendel_wear_coefficient(3e9, 0.1, H260, params=rolling) == K1
+    assert jendel_wear_coefficient(3e9, 0.1, H260, params=LAB, work_density_Pa=1e3) == K1
+    # Below 0.8 H it changes nothing.
+    assert jendel_wear_coefficient(1e9, [0.05, 0.4, 2.0], H260, params=rolling,
+                                   work_density_Pa=1e3).tolist() == [K2, K3, K4]
+
+
 # --- Archard --------------------------------------------------------------
 
 def test_no_archard_wear_in_pure_rolling():

@@ -128,8 +128,8 @@ def test_without_crack_growth_the_deepest_wear_is_read():
 
 def test_laboratory_set_is_jendels_published_map():
     lab = DamageParameters.laboratory()
-    assert (lab.field_wear_factor, lab.seizure_slip_m_per_s,
-            lab.severe_work_density_N_per_mm2) == (1.0, 0.0, 0.0)
+    assert (lab.field_wear_factor, lab.seizure_slip_m_per_s, lab.severe_work_density_N_per_mm2,
+            lab.seizure_work_density_N_per_mm2) == (1.0, 0.0, 0.0, 0.0)
     # The defaults are the field set.
     assert DamageParameters.field() == DamageParameters() != lab
     # Jendel, Wear 253 (2002): k1 = 300-400e-4 above 0.8 H whatever the slip.
@@ -146,16 +146,23 @@ def test_field_set_scales_the_map_and_keeps_seizure_to_sliding_contacts():
     # Above 0.8 H at rolling slip: the mild region k2, not seizure.
     assert jendel_wear_coefficient(3e9, 0.05, hardness, params=field) == pytest.approx(
         0.25 * 5.5e-4)
-    # Above 0.8 H while sliding fast: seizure, k1, times the field factor.
+    # Above 0.8 H while sliding fast: seizure, k1, times the field factor, where the
+    # work density exceeds the USFD catastrophic transition (or is not given) ...
     assert jendel_wear_coefficient(3e9, 1.0, hardness, params=field) == pytest.approx(
         0.25 * 350e-4)
+    assert jendel_wear_coefficient(3e9, 2.0, hardness, params=field,
+                                   work_density_Pa=120e6) == pytest.approx(0.25 * 350e-4)
+    # ... and the velocity map's k4 (mild) below that transition's band.
+    assert jendel_wear_coefficient(3e9, 2.0, hardness, params=field,
+                                   work_density_Pa=40e6) == pytest.approx(0.25 * 5.5e-4)
 
 
 def test_field_set_on_a_crown_contact_is_a_quarter_of_the_laboratory_wear():
     # With the same severe region: the field set differs from Jendel's map in it as well.
     scenario = Scenario(vehicle="passenger", radius_m=3000.0, cant_mm=40.0, speed_kmh=120.0)
     lab = simulate(scenario, replace(DamageParameters.laboratory(),
-                                     severe_work_density_N_per_mm2=10.4)).to_dict()
+                                     severe_work_density_N_per_mm2=10.4,
+                                     seizure_work_density_N_per_mm2=77.2)).to_dict()
     field = simulate(scenario, DamageParameters.field()).to_dict()
     assert field["low_wear_area_mm2"] == pytest.approx(0.25 * lab["low_wear_area_mm2"],
                                                        rel=1e-9)
@@ -174,6 +181,7 @@ def test_a_rail_wet_every_day_wears_as_a_wet_rail():
     ({"field_wear_factor": 0.0}, "field_wear_factor"),
     ({"seizure_slip_m_per_s": -0.1}, "seizure_slip_m_per_s"),
     ({"severe_work_density_N_per_mm2": -1.0}, "severe_work_density_N_per_mm2"),
+    ({"seizure_work_density_N_per_mm2": 250.0}, "seizure_work_density_N_per_mm2"),
     ({"wet_share": 1.5}, "wet_share"),
 ])
 def test_field_parameters_are_range_checked(fields, message):
@@ -228,20 +236,21 @@ def test_evolved_rails_change_the_contact(wide_curve_evolution):
 
 
 def test_high_rail_runs_in_instead_of_grooving():
-    # Passenger traffic in R1100 with QN1 scatter on the fleet's wheels: a new gauge
-    # corner wears fast, then conforms (the KTH studies' run-in).  With the moving
-    # average of 5 mm the kinks it leaves at the ends of each band grew into a groove
-    # (deepest rate 1.6 -> 15 mm/MGT by 0.8 MGT, states not converging); the Gaussian
-    # leaves none: the deepest rate falls from 1.38 to 1.06 mm/MGT and the natural wear
-    # from 0.41 to 0.10 mm/MGT over 1.2 MGT.
+    # Passenger traffic in R1100 with QN1 scatter on the fleet's wheels: the new gauge
+    # corner's wear settles instead of cutting a groove.  With the moving average of 5 mm
+    # the kinks it left at the ends of each band grew into a groove (deepest rate 1.6 ->
+    # 15 mm/MGT by 0.8 MGT, states not converging); with the Gaussian and the field set's
+    # work-density conditions on the severe and seizure regions the deepest rate falls
+    # from 0.150 to 0.143 mm/MGT and the natural wear from 0.080 to 0.071 mm/MGT over
+    # 1.2 MGT (0.1 mm steps).
     scenario = Scenario(vehicle="passenger", radius_m=1100.0, cant_mm=80.0, speed_kmh=118.0,
                         track_quality="QN1", wheel_population="fleet")
     steps = evolve(scenario, 1.2, DamageParameters.field()).steps
     assert steps["converged"].all()
     deepest = steps["wear_depth_rate_max_mm_per_MGT"].to_numpy()
-    assert np.all(deepest < 1.1 * deepest[0])
-    assert deepest[-1] < 0.8 * deepest[0]
-    assert steps["natural_wear_mm_per_MGT"].iloc[-1] < 0.5 * steps[
+    assert np.all(deepest <= deepest[0])
+    assert deepest[-1] < 0.98 * deepest[0]
+    assert steps["natural_wear_mm_per_MGT"].iloc[-1] < 0.95 * steps[
         "natural_wear_mm_per_MGT"].iloc[0]
 
 

@@ -44,8 +44,13 @@ N/mm², the mild/severe transition in T-gamma/A of the USFD twin-disc tests
 keeps the mild ``k2``.  Jendel's velocity boundaries come from pin-on-disc
 sliding; a wheel rolling at 40 m/s slips at 0.2 m/s with 0.5 % of
 creepage, at a work density of a few N/mm² that rolling-sliding tests
-place in their mild regime.  ``DamageParameters.laboratory()`` keeps the
-map as published (threshold 0).
+place in their mild regime.  The seizure region likewise needs, besides
+``p > 0.8 H`` and ``seizure_slip_m_per_s`` of slip, a work density above
+``seizure_work_density_N_per_mm2`` (77.2 N/mm², the same tests'
+severe/catastrophic transition), blended the same way: pressure alone put
+the narrow Hertz patches of worn wheels on the gauge corner of wide curves
+in the seizure region at a few tenths of a percent of creepage.
+``DamageParameters.laboratory()`` keeps the map as published (thresholds 0).
 
 Lubrication scales ``k``: ``"dry"`` 1, ``"wet"`` (natural wet rail) 1/4,
 ``"greased"`` (a greased flange contact) 1/500 by default, a value within the
@@ -124,7 +129,8 @@ def jendel_table(params: DamageParameters, lubrication: str) -> np.ndarray:
                      params.jendel_v2_m_per_s, math.log(params.jendel_pressure_band),
                      math.log(params.jendel_velocity_band), params.seizure_slip_m_per_s,
                      params.jendel_pressure_band, params.jendel_velocity_band,
-                     params.severe_work_density_N_per_mm2 * 1e6])
+                     params.severe_work_density_N_per_mm2 * 1e6,
+                     params.seizure_work_density_N_per_mm2 * 1e6])
 
 
 @njit(cache=True)
@@ -168,6 +174,9 @@ def _jendel_k(p, v, q, hardness, table):
     if table[9] > 0.0 and w > 0.0:
         # Seizure only where the slip also exceeds its threshold (the field set).
         w *= _upper_weight(v, table[9], table[8], table[11])
+    if table[13] > 0.0 and w > 0.0:
+        # ... and the cell's frictional work density exceeds its own.
+        w *= _upper_weight(q, table[13], table[8], table[11])
     return (1.0 - w) * k + w * table[0]
 
 
@@ -258,8 +267,9 @@ def jendel_wear_coefficient(p_Pa, v_slip_m_per_s, hardness_Pa, lubrication="dry"
     work_density_Pa : array_like, optional
         Frictional work per rolled distance and contact area, ``mu p |s|``
         [Pa = J/m per m^2], >= 0, read where
-        ``params.severe_work_density_N_per_mm2`` is set; None: above any
-        threshold (the slip velocity alone selects the region).
+        ``params.severe_work_density_N_per_mm2`` or
+        ``params.seizure_work_density_N_per_mm2`` is set; None: above any
+        threshold (pressure and slip velocity alone select the region).
 
     Returns
     -------
@@ -296,6 +306,13 @@ def jendel_wear_coefficient(p_Pa, v_slip_m_per_s, hardness_Pa, lubrication="dry"
 
     >>> [f"{float(v):.2g}" for v in jendel_wear_coefficient([1e9, 3e9], 0.1, 2.55e9)]
     ['0.00014', '0.00014']
+
+    At 3 GPa and 0.4 m/s of slip it keeps seizure for a cell whose work
+    density exceeds 77.2 N/mm^2, and the severe region below it:
+
+    >>> k = jendel_wear_coefficient(3e9, 0.4, 2.55e9, work_density_Pa=[150e6, 20e6])
+    >>> [f"{float(v):.2g}" for v in k]
+    ['0.0088', '0.00088']
     """
     f = "jendel_wear_coefficient"
     p = real_array(f, "p_Pa", p_Pa, 0.0, unit="Pa")

@@ -87,6 +87,14 @@ class DamageParameters:
         "2004; Braghin et al., Wear 261 (2006)), where Jendel's regions come from "
         "pin-on-disc sliding; 0 is Jendel's map (the slip velocity alone, "
         "DamageParameters.laboratory()); allowed 0-80", lo=0.0, hi=80.0)
+    seizure_work_density_N_per_mm2: float = sourced(
+        77.2, "N/mm^2", "frictional work density (mu p s) of a cell above which the seizure "
+        "region (p > 0.8 H) of Jendel's map applies, blended over the slip-velocity band; "
+        "the field set (the default) takes 77.2, the severe/catastrophic transition in "
+        "T-gamma/A of the same USFD twin-disc tests (Lewis & Dwyer-Joyce 2004; Braghin et "
+        "al., Wear 261 (2006)), the rolling-sliding counterpart of pin-on-disc seizure; 0 "
+        "is Jendel's map (pressure alone, DamageParameters.laboratory()); allowed 0-200",
+        lo=0.0, hi=200.0)
     wet_share: float = sourced(
         0.0, "-", "share of the days an unlubricated rail in the open is wet and wears at "
         "lubrication_wet; 0 by default in both sets because the field factor of Lewis & "
@@ -191,14 +199,14 @@ class DamageParameters:
         and severe wear by slip velocity alone): the values of the seeds' published
         simulations."""
         return cls(field_wear_factor=1.0, seizure_slip_m_per_s=0.0,
-                   severe_work_density_N_per_mm2=0.0)
+                   severe_work_density_N_per_mm2=0.0, seizure_work_density_N_per_mm2=0.0)
 
     @classmethod
     def field(cls) -> DamageParameters:
         """The field-calibrated set, the defaults: Jendel's map times the field factor
-        0.25 of Lewis and Olofsson (2004), seizure only above 0.2 m/s of slip, the
-        severe region only above 10.4 N/mm^2 of frictional work density (see the
-        fields' sources and ``docs/damage_parameters.md``)."""
+        0.25 of Lewis and Olofsson (2004), seizure only above 0.2 m/s of slip and
+        77.2 N/mm^2 of frictional work density, the severe region only above 10.4
+        N/mm^2 (see the fields' sources and ``docs/damage_parameters.md``)."""
         return cls()
 
     def to_json(self, indent: int | None = 2) -> str:
