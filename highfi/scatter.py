@@ -21,16 +21,18 @@ equal weights every node counts and the wear band is sampled evenly.
 
 Default size of the scatter
 ---------------------------
-No published standard deviation of the contact position exists; the
-defaults per track quality class (:data:`TRACK_QUALITY_SIGMA_MM`) are this
-project's estimate, from two observations: running bands on the crown of
-tangent and wide-curve rails are typically 20-40 mm wide, about four
-standard deviations of the contact position, and the contact position on a
-new UIC60 crown moves by 1 to 1.5 mm per mm of wheelset shift, which puts
-the wheelset's offset at 3-5 mm; the UIC 518 / EN 14363 classes QN1 and QN2
-differ by about a quarter in the alignment standard deviation that defines
-them.  A time-domain tier with track irregularities would calibrate
-these values; until then they are marked as estimates.
+The default standard deviation of a scenario (``lateral_sigma_mm`` left
+None) is its vehicle preset's and track quality class's in the shipped
+scatter table (:func:`read_scatter_table`, ``highfi/data/scatter_table.json``):
+the spread of the wheelsets' shift to the rails that the time-domain tier
+shows on straight track with the class's irregularities
+(:mod:`highfi.dynamics.scatter_calibration`, ``magicwear scatter-table``),
+1.1-2.1 mm for the passenger preset from QN1 to QN3 and 1.8-3.0 mm for
+freight.  The ``ideal`` class has none.  No published standard deviation
+of the contact position exists to check these against; running bands of
+20-40 mm on tangent and wide-curve crowns come from these offsets, the
+jumps of the contact between a profile pair's contact points and the
+wheel population together.
 
 Examples
 --------
@@ -39,9 +41,9 @@ Examples
 [-4.39, -1.8, 0.0, 1.8, 4.39]
 >>> float(weights.sum()), round(float(np.sqrt(np.sum(weights * offsets ** 2))), 6)
 (1.0, 3.0)
->>> lateral_sigma_for("QN2")
-4.0
->>> lateral_sigma_for("QN9")
+>>> lateral_sigma_for("ideal", "freight")
+0.0
+>>> lateral_sigma_for("QN9", "freight")
 Traceback (most recent call last):
 ...
 ValueError: track_quality must be one of ideal, QN1, QN2, QN3, got 'QN9'
@@ -49,22 +51,48 @@ ValueError: track_quality must be one of ideal, QN1, QN2, QN3, got 'QN9'
 
 from __future__ import annotations
 
+import json
+from functools import lru_cache
+from pathlib import Path
+
 import numpy as np
 from scipy.special import ndtri
 
-from highfi.inputs import INPUTS, TRACK_QUALITY_CLASSES
+from highfi.inputs import INPUTS
 
-__all__ = ["TRACK_QUALITY_SIGMA_MM", "lateral_sigma_for", "offset_nodes"]
+__all__ = ["SCATTER_TABLE_PATH", "read_scatter_table", "lateral_sigma_for", "offset_nodes"]
 
-#: Standard deviation of the lateral offset between wheelset and rail per
-#: track quality class [mm]: magicwear's estimate (see the module notes),
-#: to be calibrated by a time-domain tier with track irregularities.
-TRACK_QUALITY_SIGMA_MM = dict(zip(TRACK_QUALITY_CLASSES, (0.0, 3.0, 4.0, 5.0)))
+#: The shipped scatter table (``magicwear scatter-table`` builds it).
+SCATTER_TABLE_PATH = Path(__file__).resolve().parent / "data" / "scatter_table.json"
 
 
-def lateral_sigma_for(track_quality: str) -> float:
-    """The default offset standard deviation [mm] of a track quality class."""
-    return TRACK_QUALITY_SIGMA_MM[INPUTS["track_quality"].check(track_quality)]
+@lru_cache(maxsize=4)
+def read_scatter_table(path: str | Path = SCATTER_TABLE_PATH) -> dict:
+    """The table at ``path``: per vehicle preset and track quality class, the
+    default offset standard deviation [mm] (``sigma_mm``) and how it was found."""
+    try:
+        table = json.loads(Path(path).read_text(encoding="utf-8"))
+        sigma = table["sigma_mm"]
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise ValueError(f"scatter table {path}: cannot be read ({error}); build it with "
+                         f"'magicwear scatter-table'") from None
+    return {**table, "sigma_mm": {vehicle: {quality: float(value)
+                                            for quality, value in classes.items()}
+                                  for vehicle, classes in sigma.items()}}
+
+
+def lateral_sigma_for(track_quality: str, vehicle: str) -> float:
+    """The default offset standard deviation [mm] of a track quality class for a
+    vehicle preset (see the module notes)."""
+    quality = INPUTS["track_quality"].check(track_quality)
+    vehicle = INPUTS["vehicle"].check(vehicle)
+    if quality == "ideal":
+        return 0.0
+    classes = read_scatter_table()["sigma_mm"].get(vehicle, {})
+    if quality not in classes:
+        raise ValueError(f"scatter table {SCATTER_TABLE_PATH}: no {quality} value for "
+                         f"{vehicle}; build it again with 'magicwear scatter-table'")
+    return classes[quality]
 
 
 def offset_nodes(sigma_mm: float, count: int) -> tuple[np.ndarray, np.ndarray]:

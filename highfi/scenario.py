@@ -139,7 +139,7 @@ class Scenario:
             if value is None and name in _FROM_VEHICLE:
                 value = _FROM_VEHICLE[name](vehicle)
             elif value is None and name == "lateral_sigma_mm":
-                value = lateral_sigma_for(self.track_quality)
+                value = lateral_sigma_for(self.track_quality, self.vehicle)
             object.__setattr__(self, name, spec.check(value))
 
     @property

@@ -12,10 +12,11 @@ import argparse
 import sys
 
 from planner.commands import (calibrate, contact, doe, dynamics, evolve, ingest, plan, predict,
-                              report, retrain, risk, run_in_table, serve, simulate, train)
+                              report, retrain, risk, run_in_table, scatter_table, serve, simulate,
+                              train)
 
-COMMANDS = (contact, simulate, evolve, dynamics, run_in_table, doe, train, calibrate, predict,
-            risk, plan, report, serve, ingest, retrain)
+COMMANDS = (contact, simulate, evolve, dynamics, scatter_table, run_in_table, doe, train,
+            calibrate, predict, risk, plan, report, serve, ingest, retrain)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -12,7 +12,7 @@ from highfi.evolution import (MAX_STEP_DEPTH_MM, RATE_COLUMNS, SMOOTHING_KERNEL,
                               evolve)
 from highfi.profiles.wear_removal import SMOOTHING_KERNELS
 from highfi.inputs import INPUTS, TRACK_QUALITY_CLASSES, WHEEL_POPULATIONS
-from highfi.scatter import TRACK_QUALITY_SIGMA_MM
+from highfi.scatter import lateral_sigma_for
 from planner.cli import build_parser, main
 from planner.commands import evolve as evolve_command
 
@@ -93,7 +93,7 @@ def _simulate_json(capsys, *options):
 def test_scatter_options_reach_the_scenario(capsys):
     record = _simulate_json(capsys, "--track-quality", "QN2")
     assert record["track_quality"] == "QN2"
-    assert record["lateral_sigma_mm"] == TRACK_QUALITY_SIGMA_MM["QN2"] == 4.0
+    assert record["lateral_sigma_mm"] == lateral_sigma_for("QN2", "passenger")
     record = _simulate_json(capsys, "--track-quality", "QN3", "--lateral-sigma-mm", "2.5")
     assert record["track_quality"] == "QN3" and record["lateral_sigma_mm"] == 2.5
 

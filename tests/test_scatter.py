@@ -17,7 +17,9 @@ from highfi.curving.model import residual
 from highfi.curving_inputs import scenario_curving_parameters
 from highfi.assumptions import ModelAssumptions
 from highfi.rail_damage import RAIL_GRID_MM
-from highfi.scatter import TRACK_QUALITY_SIGMA_MM, lateral_sigma_for, offset_nodes
+from highfi.dynamics.scatter_calibration import SEEDS, shift_sigma_mm
+from highfi.scatter import lateral_sigma_for, offset_nodes, read_scatter_table
+from highfi.vehicle import PRESETS
 from highfi.scenario_geometry import scenario_geometry
 
 
@@ -50,14 +52,44 @@ def test_bad_quadrature_input_is_one_line(sigma, count, message):
     assert str(error.value) == message
 
 
-def test_track_quality_sets_the_scatter_unless_given():
-    assert Scenario().lateral_sigma_mm == TRACK_QUALITY_SIGMA_MM["QN1"]  # the default class
+def test_track_quality_and_vehicle_set_the_scatter_unless_given():
+    table = read_scatter_table()["sigma_mm"]
+    assert Scenario().lateral_sigma_mm == table["passenger"]["QN1"]  # the default class
     assert Scenario(track_quality="ideal").lateral_sigma_mm == 0.0  # the single-point chain
-    for name, sigma in TRACK_QUALITY_SIGMA_MM.items():
-        assert Scenario(track_quality=name).lateral_sigma_mm == sigma == lateral_sigma_for(name)
+    for vehicle in PRESETS:
+        for name, sigma in table[vehicle].items():
+            assert (Scenario(vehicle=vehicle, track_quality=name).lateral_sigma_mm == sigma
+                    == lateral_sigma_for(name, vehicle))
     assert Scenario(track_quality="QN3", lateral_sigma_mm=1.5).lateral_sigma_mm == 1.5
-    assert TRACK_QUALITY_SIGMA_MM["QN1"] < TRACK_QUALITY_SIGMA_MM["QN2"] \
-        < TRACK_QUALITY_SIGMA_MM["QN3"]
+
+
+def test_scatter_table_covers_every_preset_and_grows_with_the_class():
+    table = read_scatter_table()
+    assert set(table["sigma_mm"]) == set(PRESETS)
+    for vehicle, classes in table["sigma_mm"].items():
+        assert list(classes) == ["QN1", "QN2", "QN3"]
+        assert 0.0 < classes["QN1"] < classes["QN2"] < classes["QN3"] < 10.0
+        # Each value is the root mean square of its runs' leading wheelsets.
+        for quality, sigma in classes.items():
+            leading = [v for run in table["runs_mm"][vehicle][quality] for v in run[::2]]
+            assert len(table["runs_mm"][vehicle][quality]) == len(SEEDS)
+            assert sigma == pytest.approx(math.sqrt(np.mean(np.square(leading))), abs=2e-3)
+
+
+def test_scatter_table_is_what_the_time_domain_tier_computes():
+    """One run of the shipped table, repeated: the passenger on QN1 track, seed 1."""
+    runs = read_scatter_table()["runs_mm"]["passenger"]["QN1"]
+    np.testing.assert_allclose(shift_sigma_mm("passenger", "QN1", SEEDS[0]), runs[0],
+                               atol=2e-3)
+
+
+def test_a_scatter_table_that_does_not_parse_is_one_line(tmp_path):
+    path = tmp_path / "scatter.json"
+    path.write_text("{not json", encoding="utf-8")
+    with pytest.raises(ValueError) as error:
+        read_scatter_table(path)
+    assert str(error.value).startswith(f"scatter table {path}: cannot be read")
+    assert "\n" not in str(error.value)
 
 
 @pytest.mark.parametrize("fields, message", [
