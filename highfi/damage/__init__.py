@@ -17,6 +17,7 @@ Modules, one job each:
 - ``lateral``: where damage lands across the rail head (5 mm bins);
 - ``rcf_index``: the wear-corrected RCF index;
 - ``fatigue_growth`` and ``growth_table``: crack growth after initiation;
+- ``growth_calibration``: the growth law calibrated to the WLRM's turning points;
 - ``crack_geometry``: crack depth, wear truncation and severity;
 - ``traffic``: rates per MGT of a traffic mix and the magic wear rate;
 - ``materials``: strength estimated from hardness;
@@ -46,6 +47,7 @@ _EXPORTS = {
     "fatigue_crack_growth_mm": "fatigue_growth",
     "GrowthEntry": "growth_table", "GrowthTable": "growth_table",
     "load_growth_table": "growth_table", "table_crack_growth_mm": "growth_table",
+    "wlrm_consistent_beta": "growth_calibration", "wlrm_consistent_alpha": "growth_calibration",
     "crack_depth_mm": "crack_geometry", "wear_to_remove_crack_mm": "crack_geometry",
     "crack_surface_length_mm": "crack_geometry", "net_crack_growth": "crack_geometry",
     "severity_category": "crack_geometry", "SEVERITY_LIMITS_MM": "crack_geometry",

@@ -11,13 +11,14 @@ with a stress magnitude ``S`` taken from the FASTSIM solution, either
 - the energy index ``EI = T-gamma - 15 N`` (``S_ref = 1 N``),
 
 each floored at zero below its threshold.  The literature needed two
-site-specific parameters, different for rails and wheels; the defaults here,
-``alpha = 4e10``, ``beta = 2`` for SI and ``alpha = 1e10``, ``beta = 2`` for EI,
-are starting values for calibration, chosen so that typical curving contacts
-(SI 50-400 MPa, EI 30-200 N) give 1e-7 to 1e-5 mm of crack per passage: a few
-hundredths of a millimetre of crack depth per MGT in RCF-prone curves, the
-order of the removal preventive grinding applies (0.1-0.2 mm per 10-20 MGT).
-The crack deepens by ``dc/dN sin(theta)`` (``crack_depth_mm``).
+site-specific parameters, different for rails and wheels.  The energy
+index's defaults, ``alpha = 1.31e6`` cycles/mm and ``beta = 0.528`` (the
+law the simulator uses), are calibrated so that growth net of the
+simulator's wear has the WLRM damage function's turning points
+(:mod:`highfi.damage.growth_calibration`); the stress index's,
+``alpha = 4e10``, ``beta = 2``, are starting values for calibration (1e-6 mm
+per cycle at SI = 200 MPa).  The crack deepens by ``dc/dN sin(theta)``
+(``crack_depth_mm``).
 
 References
 ----------
@@ -139,11 +140,11 @@ def fatigue_crack_growth_mm(index, kind="SI", params: DamageParameters | None = 
 
     Examples
     --------
-    The default calibration gives 1e-6 mm per cycle at SI = 200 MPa and at
-    EI = 100 N:
+    The defaults give 1e-6 mm per cycle at SI = 200 MPa and 8e-6 mm at
+    EI = 85 N (T-gamma 100 N):
 
-    >>> fatigue_crack_growth_mm(200e6, "SI"), fatigue_crack_growth_mm(100.0, "EI")
-    (1e-06, 1e-06)
+    >>> fatigue_crack_growth_mm(200e6, "SI"), f"{fatigue_crack_growth_mm(85.0, 'EI'):.2g}"
+    (1e-06, '8e-06')
     """
     f = "fatigue_crack_growth_mm"
     alpha_name, beta_name, ref = _KINDS[choice(f, "kind", kind, _KINDS)]

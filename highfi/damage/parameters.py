@@ -169,14 +169,17 @@ class DamageParameters:
                                      "SI = 200 MPa", lo=0.0, lo_open=True)
     fatigue_beta_si: float = sourced(2.0, "-", "starting value for calibration", lo=0.0,
                                     lo_open=True)
-    fatigue_alpha_ei: float = sourced(1.0e10, "cycle/mm",
-                                     "starting value for calibration: 1e-6 mm/cycle at "
-                                     "EI = 100 N; with ~1e5 axle passages per MGT a few "
-                                     "hundredths of a mm of crack depth per MGT, the order "
-                                     "of preventive grinding's 0.1-0.2 mm per 10-20 MGT",
+    fatigue_alpha_ei: float = sourced(1.31e6, "cycle/mm",
+                                     "calibrated (highfi.damage.growth_calibration): depth "
+                                     "growth equals the chain's wear at the WLRM's balance "
+                                     "of 175 N, with the chain's wear under a patch's centre "
+                                     "of 2.17e-8 mm per N of T-gamma and passage (median "
+                                     "over 15-200 N, benchmarks/bench_crack_calibration.py)",
                                      lo=0.0, lo_open=True)
-    fatigue_beta_ei: float = sourced(2.0, "-", "starting value for calibration", lo=0.0,
-                                    lo_open=True)
+    fatigue_beta_ei: float = sourced(0.528, "-",
+                                    "calibrated (highfi.damage.growth_calibration): growth "
+                                    "net of a wear proportional to T-gamma peaks at the "
+                                    "WLRM's 65 N (Burstow)", lo=0.0, lo_open=True)
 
     def __post_init__(self):
         check_fields(self)

@@ -10,7 +10,7 @@ line can show them without loading the simulator.
 FITTABLE = {
     "wear_scale": ("log", 0.1, 10.0),
     "fatigue_alpha_ei": ("log", 0.1, 10.0),
-    "fatigue_beta_ei": ("linear", 1.0, 4.0),
+    "fatigue_beta_ei": ("linear", 0.25, 3.0),
     "wlrm_peak_damage": ("log", 0.1, 10.0),
     "wlrm_threshold_N": ("linear", 0.0, 55.0),
 }
