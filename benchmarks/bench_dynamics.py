@@ -111,7 +111,7 @@ def scatter() -> None:
                                       track_quality=quality, seed=5), "curve")):
             result = run("passenger", track, 120.0)
             high, low = (result.section(section, 1, rail) for rail in ("high", "low"))
-            print(f"  {quality:6s} {lateral_sigma_for(quality, "passenger"):20.2f} {label:>10s} "
+            print(f"  {quality:6s} {lateral_sigma_for(quality, 'passenger'):20.2f} {label:>10s} "
                   f"{high['shift_to_rail_std_mm']:14.2f} {high['contact_y_std_mm']:13.2f} "
                   f"{low['contact_y_std_mm']:12.2f}")
 

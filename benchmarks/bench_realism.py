@@ -6,10 +6,13 @@ for the default chain (QN1 contact scatter, the vehicle preset's wheel
 population, the field-calibrated damage parameters, rails run in from the
 shipped run-in table, ``rail_state="run_in"``), for the same on new rails
 and on rails run in by 1 MGT of each scenario's own traffic
-(``rail_state="run_in_own"``), and for the default with the severe region
-of Jendel's map chosen by slip velocity alone, as before the field set
-limited it to cells of high frictional work density
-(``severe_work_density_N_per_mm2=0``), measured in the same run on one core:
+(``rail_state="run_in_own"``), for the default with the seizure region of
+Jendel's map chosen by pressure and slip velocity alone, as before the
+field set limited it to cells of high frictional work density
+(``seizure_work_density_N_per_mm2=0``), and for the default with the
+contact scatter estimated before the time-domain tier calibrated it
+(``lateral_sigma_mm=3``), both on the shipped run-in table, measured in
+the same run on one core:
 
 1. the field envelope (``shared/docs/realism.md``): high- and
    low-rail natural wear [mm/MGT] of passenger, commuter and freight traffic
@@ -59,16 +62,18 @@ def speed_kmh(radius_m: float) -> float:
 
 SINGLE_POINT = "single-point laboratory chain (ideal, one wheel, new rail)"
 RUN_IN = "own run-in (QN1, fleet, field, 1 MGT of its own traffic)"
-VELOCITY_MAP = ("default with the severe region by slip velocity alone "
-                "(severe_work_density_N_per_mm2=0)")
+SEIZURE_MAP = ("default with the seizure region by pressure and slip velocity alone "
+               "(seizure_work_density_N_per_mm2=0)")
+ESTIMATED_SCATTER = "default with the estimated scatter of 3 mm (lateral_sigma_mm=3)"
 
 
 def configurations():
     from highfi import DamageParameters
     single = {"track_quality": "ideal", "wheel_population": "single", "rail_state": "new"}
     return {SINGLE_POINT: (single, DamageParameters.laboratory()),
-            "default (QN1, fleet, field, run-in table)": ({}, DamageParameters()),
-            VELOCITY_MAP: ({}, DamageParameters(severe_work_density_N_per_mm2=0.0)),
+            "default (QN1 scatter, fleet, field, run-in table)": ({}, DamageParameters()),
+            SEIZURE_MAP: ({}, DamageParameters(seizure_work_density_N_per_mm2=0.0)),
+            ESTIMATED_SCATTER: ({"lateral_sigma_mm": 3.0}, DamageParameters()),
             "realism on new rails (QN1, fleet, field)": ({"rail_state": "new"},
                                                          DamageParameters()),
             RUN_IN: ({"rail_state": "run_in_own"}, DamageParameters())}

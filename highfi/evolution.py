@@ -189,7 +189,7 @@ def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = Non
     ...                       speed_kmh=120.0, track_quality="ideal",
     ...                       wheel_population="single"), 1.0, max_steps=4)
     >>> [round(float(mgt), 2) for mgt in run.steps["MGT_end"]]
-    [0.36, 0.78, 1.0]
+    [0.39, 0.82, 1.0]
     """
     _check(scenario, mgt, max_step_depth_mm, max_steps, smoothing_kernel)
     params = params or DamageParameters()

@@ -17,8 +17,9 @@ from planner.cli import build_parser, main
 from planner.commands import evolve as evolve_command
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-# A short run: 0.1 MGT in two steps of the default passenger scenario (R 600 m).
-SHORT = ["--mgt", "0.1", "--max-steps", "2"]
+# A short run: 0.1 MGT in two steps of at most 0.02 mm of the default passenger scenario
+# (R 600 m, whose deepest wear is about 0.25 mm/MGT on the new rail).
+SHORT = ["--mgt", "0.1", "--max-step-depth-mm", "0.02", "--max-steps", "2"]
 
 
 @pytest.fixture(scope="module")
@@ -125,7 +126,8 @@ def test_simulate_table_shows_the_new_results(capsys):
     out = capsys.readouterr().out
     for name in ("critical_y_mm", "low_critical_y_mm", "flange_contact_share", "y_over_q_max"):
         assert f"  {name} " in out
-    assert "track quality QN1 (lateral sigma 3 mm)" in out and "field damage set" in out
+    sigma = lateral_sigma_for("QN1", "passenger")
+    assert f"track quality QN1 (lateral sigma {sigma:g} mm)" in out and "field damage set" in out
 
 
 @pytest.mark.parametrize("options, words", [

@@ -176,12 +176,17 @@ def test_a_neighbours_jacobian_leads_to_the_same_offset_state(r800):
                             inner_jacobian)
     carried, worst = offset_state(X, inner, 2e-3, -6.2e-3, 6.2e-3, parameters, table, work,
                                   node_points, inner_jacobian)
+    fresh_jacobian = np.full((4, 4), np.nan)
     fresh, fresh_worst = offset_state(X, inner, 2e-3, -6.2e-3, 6.2e-3, parameters, table, work,
-                                      node_points, np.full((4, 4), np.nan))
+                                      node_points, fresh_jacobian)
     assert max(worst, fresh_worst) < OFFSET_TOLERANCE
-    # Yaw [rad] and spin [-] of both wheelsets agree to a part in 1e4, well inside what
-    # a scaled residual of 1e-4 leaves open.
-    np.testing.assert_allclose(carried, fresh, rtol=1e-4, atol=1e-8)
+    # Yaw [rad] and spin [-] of both wheelsets agree within what two states whose scaled
+    # residuals are each below the tolerance can differ by, to first order:
+    # |J^-1| (2 tolerance) per unknown, J the Jacobian of the scaled balances.
+    unknowns = [1, 2, 4, 5]
+    bound = np.abs(np.linalg.inv(fresh_jacobian)) @ np.full(4, 2 * OFFSET_TOLERANCE)
+    assert np.all(np.abs(carried - fresh)[unknowns] <= 1.5 * bound)
+    np.testing.assert_array_equal(carried[[0, 3]], fresh[[0, 3]])
 
 
 def test_vanishing_scatter_gives_the_single_point_results():
@@ -197,8 +202,10 @@ def test_vanishing_scatter_gives_the_single_point_results():
 def tangent():
     base = dict(vehicle="passenger", radius_m=math.inf, cant_mm=0.0, speed_kmh=120.0,
                 wheel_population="single", rail_state="new")
+    # An explicit 4 mm of scatter: wide enough that the band's growth stands out from the
+    # contact's own jumps between S1002's points (the default for QN2 is 1.57 mm).
     return (simulate(Scenario(**base, track_quality="ideal")),
-            simulate(Scenario(**base, track_quality="QN2")))
+            simulate(Scenario(**base, track_quality="QN2", lateral_sigma_mm=4.0)))
 
 
 def test_scatter_on_tangent_track_is_symmetric_between_the_rails(tangent):
