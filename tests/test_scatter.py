@@ -20,6 +20,7 @@ from highfi.rail_damage import RAIL_GRID_MM
 from highfi.dynamics.scatter_calibration import SEEDS, shift_sigma_mm
 from highfi.scatter import lateral_sigma_for, offset_nodes, read_scatter_table
 from highfi.vehicle import PRESETS
+from planner.cli import main
 from highfi.scenario_geometry import scenario_geometry
 
 
@@ -230,3 +231,10 @@ def test_scatter_spreads_the_running_band(tangent):
     nodes = scattered.nodes
     assert len(nodes) == 7 and nodes["weight"].sum() == pytest.approx(1.0)
     assert nodes["converged"].all()
+
+
+def test_scatter_table_command_rejects_bad_workers_in_one_line(tmp_path, capsys):
+    assert main(["scatter-table", "--workers", "0", "--out", str(tmp_path / "t.json")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith("scatter table: workers must be a whole number >= 1, got 0")
+    assert "\n" not in err and not (tmp_path / "t.json").exists()
