@@ -197,4 +197,7 @@ def test_scenario_normal_model():
     # The equilibrium is the same (Hertz ellipses in both); the damage patches differ.
     assert other.angle_of_attack_mrad == hertz.angle_of_attack_mrad
     assert other.tgamma_N == pytest.approx(hertz.tgamma_N, rel=0.02)
-    assert other.wear_area_mm2 < hertz.wear_area_mm2
+    # Below the severe and seizure regions' work densities the worn area follows T-gamma
+    # (within 5 %), and the wider patches at the gauge corner lay it shallower.
+    assert other.wear_area_mm2 == pytest.approx(hertz.wear_area_mm2, rel=0.05)
+    assert other.wear_depth_max_mm < hertz.wear_depth_max_mm
