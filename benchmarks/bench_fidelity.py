@@ -13,8 +13,10 @@ prints, on the held-out scenarios, the R² of the dynamic tier's log values
 (floored as the correction floors them) predicted by the quasi-static
 tier's, and by the corrected ones, and the median factor between them.
 
-The datasets are written to ``--folder`` (default
-``$MAGICWEAR_CACHE_DIR/bench_fidelity``) and reused by later runs.
+The datasets are written to ``--folder`` and reused by later runs given the
+same folder (a design of experiments resumes what it finds there, whatever
+code simulated it, so give a new folder after the simulator changes); by
+default they go to a temporary folder, simulated afresh.
 
 Run: ``python benchmarks/bench_fidelity.py [--n 240] [--train 160] [--seed 21]``.
 """
@@ -22,6 +24,7 @@ Run: ``python benchmarks/bench_fidelity.py [--n 240] [--train 160] [--seed 21]``
 from __future__ import annotations
 
 import argparse
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +33,6 @@ import pandas as pd
 from highfi.doe import run as run_doe
 from highfi.dynamics.fidelity import curve_batch
 from highfi.inputs import DOE_INPUTS
-from highfi.run_in import cache_folder
 from surrogates.fidelity import CORRECTED_TARGETS, FidelityCorrection
 
 SPEC = Path(__file__).resolve().parents[1] / "datasets" / "default_space.toml"
@@ -46,13 +48,24 @@ def main() -> None:
     parser.add_argument("--train", type=int, default=160)
     parser.add_argument("--seed", type=int, default=21)
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--folder", type=Path, default=cache_folder().parent / "bench_fidelity")
+    parser.add_argument("--folder", type=Path, default=None,
+                        help="folder of the two datasets, reused if they are there "
+                             "(default: a temporary folder)")
     args = parser.parse_args()
-    args.folder.mkdir(parents=True, exist_ok=True)
+    if args.folder is None:
+        with tempfile.TemporaryDirectory() as folder:
+            report(args, Path(folder))
+    else:
+        args.folder.mkdir(parents=True, exist_ok=True)
+        report(args, args.folder)
+
+
+def report(args, folder: Path) -> None:
+    """Simulate (or read) both tiers' datasets in ``folder`` and print the comparison."""
     paths = {}
     for tier, simulate in (("quasi_static", None), ("dynamic_curve", curve_batch)):
         paths[tier] = run_doe(SPEC, args.n, args.seed,
-                              args.folder / f"{tier}_{args.n}_{args.seed}.parquet",
+                              folder / f"{tier}_{args.n}_{args.seed}.parquet",
                               workers=args.workers, simulate=simulate, progress=False)
     low, high = (pd.read_parquet(paths[tier]).set_index("scenario_id")
                  for tier in ("quasi_static", "dynamic_curve"))

@@ -56,15 +56,15 @@ def test_the_simulator_checked_against_itself_agrees_everywhere(small_network):
 
 
 def test_a_surrogate_that_misses_the_wear_changes_the_decisions_it_should(small_network):
-    wrong = _Scaled(0.0)
+    wrong = _Scaled(10.0)
     risk = curve_risk(small_network, wrong)
     table, summary = verify_risk(risk, wrong, len(risk))
     top = risk.sort_values("risk_rank").reset_index(drop=True)
-    # Without natural wear every growing crack asks for removal; the simulator's wear
-    # keeps up with most of them.  Cracks already at the limit need grinding either way.
+    # Ten times the natural wear keeps up with cracks that outrun the simulator's wear.
+    # Cracks already at the limit need grinding either way.
     at_limit = top["crack_depth_mm"] >= CRACK_LIMIT_MM
     simulator_grinds = (table["simulator_artificial_removal_mm_per_MGT"] > 0) | at_limit
-    surrogate_grinds = (table["surrogate_crack_growth_mm_per_MGT"] > 0) | at_limit
+    surrogate_grinds = (table["surrogate_artificial_removal_mm_per_MGT"] > 0) | at_limit
     np.testing.assert_array_equal(table["decision_changes"], simulator_grinds != surrogate_grinds)
     assert table["decision_changes"].sum() >= 4
     assert summary["verify.decisions_changed"] == int(table["decision_changes"].sum())

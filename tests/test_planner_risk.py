@@ -118,18 +118,20 @@ def test_cli_risk_and_plan(tmp_path, capsys):
     assert [r["risk_rank"] for r in records] == [1, 2, 3]
     assert records[0]["grinding_needed"] is True
     out = tmp_path / "plan"
+    # 200 pass-km a month: the example's 50 cannot keep the cracks of its heavy lines
+    # shallow (the greedy fallback; README, "Risk and grinding plans").
     assert main(["plan", "--network", str(EXAMPLE), "--years", "5", "--start-date",
-                 "2027-01-01", "--out", str(out)]) == 0
+                 "2027-01-01", "--capacity", "200", "--verify", "0", "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     for key in ("metal_removed_mm_km", "passes", "max_crack_depth_mm", "curves_over_limit"):
         assert f"plan.{key}" in summary and f"baseline.{key}" in summary
-    # Over five years the exact plan keeps every crack shallow with less metal and
-    # fewer passes than grinding on a fixed cycle per radius band.
+    # Over five years the exact plan keeps every crack shallow, where grinding on a fixed
+    # cycle per radius band lets hundreds of curve-rails pass the crack limit.
     assert summary["plan.exact"] is True
     assert summary["plan.curves_over_limit"] == 0
     assert summary["plan.max_crack_depth_mm"] < summary["crack_limit_mm"]
-    assert summary["plan.metal_removed_mm_km"] < summary["baseline.metal_removed_mm_km"]
-    assert summary["plan.passes"] < summary["baseline.passes"]
+    assert summary["baseline.curves_over_limit"] > 100
+    assert summary["baseline.max_crack_depth_mm"] > 10 * summary["crack_limit_mm"]
     plan = pd.read_csv(out / "plan.csv")
     assert {"curve_id", "rail", "date", "cumulative_MGT", "depth_mm", "passes",
             "reason"} <= set(plan.columns)

@@ -104,10 +104,14 @@ def test_plan_folder_holds_everything_a_report_needs(planned):
     end = trajectories[trajectories.month == summary["horizon_months"]].set_index(
         ["curve_id", "rail"])
     for label, actions in (("plan", plan), ("baseline", baseline)):
-        ground = actions.groupby([actions.curve_id.astype(str), "rail"]).depth_mm.sum()
+        by_rail = actions.groupby([actions.curve_id.astype(str), "rail"]).depth_mm
+        ground = by_rail.sum()
         extra = (end[f"wear_{label}_mm"] - end["wear_no_grinding_mm"])
+        # Each action's depth is written to 1 um (plan.csv), so a rail's sum may be off by
+        # half a micrometre per action, plus the trajectories' own rounding.
         pd.testing.assert_series_equal(extra[extra > 0].sort_index(), ground.sort_index(),
-                                       check_names=False, atol=1e-3)
+                                       check_names=False,
+                                       atol=5e-4 * by_rail.size().max() + 1e-4)
 
 
 def test_html_has_every_section_and_figure_and_nothing_external(planned):

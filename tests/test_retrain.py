@@ -27,6 +27,8 @@ from planner.store import ModelStore, StoreLock
 
 ROOT = Path(__file__).resolve().parents[1]
 NETWORK = ROOT / "datasets" / "example_network.csv"
+EXAMPLE_MEASUREMENTS = ROOT / "datasets" / "example_measurements.csv"
+DEFAULT_MODEL = ROOT / "planner" / "data" / "default_model"
 #: Greased sharp curves whose high rails crack, and curves that only wear.
 CURVES = ("ore_line-028", "port_freight-012", "metro_ring-002", "south_main-021",
           "metro_ring-021", "ore_line-010")
@@ -42,9 +44,10 @@ TRUE = Calibration().with_values({"wear_scale": 1.3,
 
 
 DAMAGE_INDEX_UNRECOVERED = pytest.mark.xfail(
-    strict=True, reason="with the realistic defaults the fit recovers the wear scale and "
-    "fatigue_alpha_ei within 10 % but not the damage index's peak (0.89 of the default "
-    "against the true 1.2; README, \"Measurements and retraining\")")
+    strict=True, reason="through this polynomial surrogate of six curves the fit finds wear "
+    "x1.00, fatigue_alpha_ei x0.91 and the damage index's peak x0.85 against the true x1.3, "
+    "x0.7 and x1.2, and keeps v1 (the shipped network on the example's curves finds x1.49, "
+    "x0.71, x1.32; README, \"Measurements and retraining\")")
 
 
 @pytest.fixture(scope="module")
@@ -145,13 +148,13 @@ def _command(tmp_path, model):
             "--model", str(model)]
 
 
-def test_a_killed_retrain_leaves_database_and_current_model_intact(tmp_path, local_surrogate,
-                                                                   true_measurements):
-    ingest(true_measurements, tmp_path / "m.sqlite")
+def test_a_killed_retrain_leaves_database_and_current_model_intact(tmp_path):
+    # The README's example, which promotes a calibrated version (only a promotion writes).
+    ingest(EXAMPLE_MEASUREMENTS, tmp_path / "m.sqlite")
     before = load_measurements(tmp_path / "m.sqlite")
     env = {**os.environ, "MAGICWEAR_RETRAIN_PAUSE_AT": "writing",
            "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    process = subprocess.Popen(_command(tmp_path, local_surrogate), env=env, cwd=ROOT,
+    process = subprocess.Popen(_command(tmp_path, DEFAULT_MODEL), env=env, cwd=ROOT,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         for line in process.stdout:
@@ -171,7 +174,7 @@ def test_a_killed_retrain_leaves_database_and_current_model_intact(tmp_path, loc
     assert isinstance(load_model(store.folder), CalibratedModel)
     pd.testing.assert_frame_equal(load_measurements(tmp_path / "m.sqlite"), before)
     # The lock died with the process; the next run cleans up and promotes.
-    outcome = run_retrain(options(tmp_path, local_surrogate), echo=lambda line: None)
+    outcome = run_retrain(options(tmp_path, DEFAULT_MODEL), echo=lambda line: None)
     assert outcome.promoted and outcome.current == "v2"
     assert not list(store.folder.glob(".tmp-*"))
     assert any("interrupted run" in line for line in outcome.lines)
