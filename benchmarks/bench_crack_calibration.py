@@ -3,14 +3,14 @@
 Simulates passenger, commuter and freight traffic in dry curves of R 300,
 400, 600, 800, 1100, 1500 and 2500 m (cant 80 mm, 70 mm of cant deficiency,
 speed at most 160 km/h; the defaults otherwise: QN1 scatter, the fleet's
-wheels, the run-in table, the field set) and records every contact patch
-of every wheel state and offset (the chain's patch-damage function is
-wrapped to keep its records).  Prints, per band of T-gamma, the median wear
-depth under the patch's centre per newton of T-gamma and axle passage
-(``kappa``), then the exponent and coefficient of the energy-index growth
-law that give growth net of that wear the WLRM damage function's turning
-points (:mod:`highfi.damage.growth_calibration`) beside the shipped
-defaults, and the net growth against T-gamma that results.
+wheels, the run-in table, the field set) and takes every contact patch
+of every wheel state and offset (:func:`highfi.scenario_run.patch_records`).
+Prints, per band of T-gamma, the median wear depth under the patch's
+centre per newton of T-gamma and axle passage (``kappa``), then the
+exponent and coefficient of the energy-index growth law that give growth
+net of that wear the WLRM damage function's turning points
+(:mod:`highfi.damage.growth_calibration`) beside the shipped defaults, and
+the net growth against T-gamma that results.
 
 Run: ``python benchmarks/bench_crack_calibration.py``.
 """
@@ -22,10 +22,10 @@ import time
 
 import numpy as np
 
-import highfi.scenario_run
-from highfi import Scenario, simulate
+from highfi import Scenario
 from highfi.damage import (DamageParameters, crack_depth_mm, energy_index_N,
                            fatigue_crack_growth_mm, wlrm_consistent_alpha, wlrm_consistent_beta)
+from highfi.scenario_run import patch_records
 
 RADII_M = (300.0, 400.0, 600.0, 800.0, 1100.0, 1500.0, 2500.0)
 VEHICLES = ("passenger", "commuter", "freight")
@@ -36,23 +36,12 @@ CALIBRATION_BAND_N = (15.0, 200.0)
 def recorded_patches() -> list[dict]:
     """Every patch record of the benchmark's scenarios."""
     patches = []
-    damage = highfi.scenario_run.patches_damage
-
-    def recording(*args, **kwargs):
-        records = damage(*args, **kwargs)
-        patches.extend(records)
-        return records
-
-    highfi.scenario_run.patches_damage = recording
-    try:
-        for vehicle in VEHICLES:
-            for radius in RADII_M:
-                speed = min(160.0, math.sqrt(150.0 * radius / 11.8))
-                simulate(Scenario(vehicle=vehicle, radius_m=radius, cant_mm=80.0,
-                                  speed_kmh=speed, friction=0.4, hardness_HB=280.0,
-                                  lubrication="dry"))
-    finally:
-        highfi.scenario_run.patches_damage = damage
+    for vehicle in VEHICLES:
+        for radius in RADII_M:
+            speed = min(160.0, math.sqrt(150.0 * radius / 11.8))
+            patches += patch_records(Scenario(vehicle=vehicle, radius_m=radius, cant_mm=80.0,
+                                              speed_kmh=speed, friction=0.4, hardness_HB=280.0,
+                                              lubrication="dry"))
     return patches
 
 

@@ -36,7 +36,7 @@ from highfi.scenario_geometry import scenario_geometry
 from highfi.vehicle import preset
 from highfi.wheel_population import wheel_states
 
-__all__ = ["simulate_on_rails"]
+__all__ = ["simulate_on_rails", "patch_records"]
 
 
 def _y_over_q(points, high_load: float) -> float:
@@ -52,9 +52,11 @@ def _y_over_q(points, high_load: float) -> float:
 class _Run:
     """What the wheel states of one scenario share while they are simulated."""
 
-    def __init__(self, scenario, params, assumptions, rails):
+    def __init__(self, scenario, params, assumptions, rails, keep_patches=False):
         self.scenario, self.params, self.assumptions, self.rails = (scenario, params,
                                                                     assumptions, rails)
+        # Every patch record with the rail it loads, when asked (patch_records).
+        self.patches = [] if keep_patches else None
         self.vehicle = preset(scenario.vehicle)
         self.parameters = scenario_curving_parameters(scenario, assumptions)
         self.grade_factor = float(wlrm_grade_factor(scenario.hardness_HB, params=params))
@@ -101,6 +103,9 @@ class _Run:
                 for s in range(2):
                     for patch in patches[i][s]:
                         self.rail_damage[s].add(patch, 0.5 * weight)
+                        if self.patches is not None:
+                            self.patches.append({**patch, "rail": ("high", "low")[s],
+                                                 "weight": 0.5 * weight})
         t3 = time.perf_counter()
         for stage, (a, b) in zip(self.elapsed, ((t0, t1), (t1, t2), (t2, t3))):
             self.elapsed[stage] += (b - a) * 1e3
@@ -166,6 +171,34 @@ def _weighted(records, name, weights) -> float:
     return float(np.sum(values[present] * weights[present]) / np.sum(weights[present]))
 
 
+def _run(scenario, params, assumptions, wheel_mix, rails, keep_patches=False) -> _Run:
+    """Every wheel state of the scenario's population, simulated into one :class:`_Run`."""
+    run = _Run(scenario, params, assumptions, rails, keep_patches)
+    for wheel in wheel_states(scenario.vehicle, scenario.wheel_profile,
+                              scenario.wheel_population, wheel_mix):
+        run.add_wheel_state(wheel)
+    return run
+
+
+def patch_records(scenario: Scenario, params: DamageParameters | None = None,
+                  assumptions: ModelAssumptions | None = None) -> list[dict]:
+    """Every loaded contact patch of a scenario, as the rails' damage sums receive them.
+
+    For calibrations that need the damage per patch (the crack-growth law's,
+    ``benchmarks/bench_crack_calibration.py``): one record per patch of
+    every wheel state, offset and axle, with :func:`highfi.rail_damage.patches_damage`'s
+    fields, the ``rail`` (``high`` or ``low``) it loads and its ``weight`` (its
+    share of an axle passage in the rail's expectations), on the
+    scenario's design rail with its crown wear (the run-in table's rails for
+    ``rail_state="run_in"``); ``run_in_own`` is refused.
+    """
+    if scenario.rail_state == "run_in_own":
+        raise ValueError("patch_records: rail_state run_in_own is not supported (its rails "
+                         "are evolved by highfi.simulate); use run_in or new")
+    return _run(scenario, params or DamageParameters(), assumptions or ModelAssumptions(),
+                None, None, keep_patches=True).patches
+
+
 def simulate_on_rails(scenario: Scenario, params: DamageParameters,
                       assumptions: ModelAssumptions, wheel_mix: dict[str, float] | None,
                       rails: tuple[Profile, Profile] | None) -> ScenarioResult:
@@ -174,10 +207,7 @@ def simulate_on_rails(scenario: Scenario, params: DamageParameters,
     The arguments are those of :func:`highfi.simulate`, checked there.
     """
     start = time.perf_counter()
-    run = _Run(scenario, params, assumptions, rails)
-    for wheel in wheel_states(scenario.vehicle, scenario.wheel_profile,
-                              scenario.wheel_population, wheel_mix):
-        run.add_wheel_state(wheel)
+    run = _run(scenario, params, assumptions, wheel_mix, rails)
     values = run.values()
     residual = max(e["residual"] for e in run.equilibria)
     converged = residual < CONVERGED_RESIDUAL and all(n["converged"] for n in run.nodes)

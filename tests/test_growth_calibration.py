@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-import highfi.scenario_run
 from highfi import Scenario, simulate
 from highfi.damage import (DamageParameters, crack_depth_mm, energy_index_N,
                            fatigue_crack_growth_mm, wlrm_consistent_alpha, wlrm_consistent_beta)
+from highfi.scenario_run import patch_records
 
 DEFAULT = DamageParameters()
 # The chain's wear under a patch's centre per newton of T-gamma and passage that the
@@ -70,23 +70,30 @@ def test_bad_calibration_input_is_one_line(call, message):
         call()
 
 
-def test_the_chains_wear_per_tgamma_is_still_the_calibrations(monkeypatch):
+def test_the_chains_wear_per_tgamma_is_still_the_calibrations():
     """kappa measured again on a few scenarios: the calibration must follow the wear model."""
     patches = []
-    damage = highfi.scenario_run.patches_damage
-
-    def recording(*args, **kwargs):
-        records = damage(*args, **kwargs)
-        patches.extend(records)
-        return records
-
-    monkeypatch.setattr(highfi.scenario_run, "patches_damage", recording)
     for vehicle, radius in (("passenger", 600.0), ("passenger", 1100.0), ("freight", 800.0),
                             ("commuter", 1500.0)):
         speed = min(160.0, math.sqrt(150.0 * radius / 11.8))
-        simulate(Scenario(vehicle=vehicle, radius_m=radius, cant_mm=80.0, speed_kmh=speed))
+        patches += patch_records(Scenario(vehicle=vehicle, radius_m=radius, cant_mm=80.0,
+                                          speed_kmh=speed))
     tgammas = np.array([p["tgamma_N"] for p in patches])
     centre = np.array([p["depth_mm"][np.argmax(p["load_share"])] for p in patches])
     band = (tgammas >= 15.0) & (tgammas < 200.0)
     assert band.sum() > 100
     assert np.median(centre[band] / tgammas[band]) == pytest.approx(KAPPA_MM_PER_N, rel=0.25)
+
+
+def test_patch_records_are_the_patches_the_rails_sum():
+    scenario = Scenario(vehicle="freight", radius_m=800.0, cant_mm=80.0, speed_kmh=90.0)
+    patches = patch_records(scenario)
+    result = simulate(scenario).to_dict()
+    # The weighted sums of the records are the rails' expectations per axle passage.
+    for rail, prefix in (("high", ""), ("low", "low_")):
+        on_rail = [p for p in patches if p["rail"] == rail]
+        for field, name in (("wear_area_mm2", "wear_area_mm2"), ("di", "di_per_axle")):
+            total = sum(p["weight"] * p[field] for p in on_rail)
+            assert total == pytest.approx(result[prefix + name], rel=1e-12)
+    with pytest.raises(ValueError, match="run_in_own is not supported"):
+        patch_records(Scenario(rail_state="run_in_own"))
