@@ -79,7 +79,8 @@ class ModelAssumptions:
         "adhesion in reserve in curves", lo=0.0, hi=1.0)
     scatter_nodes: float = sourced(
         7.0, "-", "magicwear's choice: seven equally likely offsets keep neighbouring "
-        "wear bands within a patch width of each other at 3 mm of scatter", lo=1.0, hi=41.0)
+        "wear bands within a patch width of each other up to 3 mm of scatter (the scatter "
+        "table's largest)", lo=1.0, hi=41.0)
 
     def __post_init__(self):
         check_fields(self)
