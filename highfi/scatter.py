@@ -29,10 +29,10 @@ shows on straight track with the class's irregularities
 (:mod:`highfi.dynamics.scatter_calibration`, ``magicwear scatter-table``),
 1.1-2.1 mm for the passenger preset from QN1 to QN3 and 1.8-3.0 mm for
 freight.  The ``ideal`` class has none.  No published standard deviation
-of the contact position exists to check these against; running bands of
-20-40 mm on tangent and wide-curve crowns come from these offsets, the
-jumps of the contact between a profile pair's contact points and the
-wheel population together.
+of the contact position exists to check these against; the running bands
+of 20-40 mm seen on tangent and wide-curve crowns are what these offsets,
+the jumps of the contact between a profile pair's contact points and the
+wheel population have to produce together.
 
 Examples
 --------

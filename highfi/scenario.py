@@ -79,7 +79,8 @@ class Scenario:
     lateral_sigma_mm : float or None
         Standard deviation of the lateral offset between wheelset and rail
         [mm] over which the damage is integrated (:mod:`highfi.scatter`);
-        None takes the track quality class's.
+        None takes the vehicle preset's value for the track quality class
+        from the scatter table (calibrated by the time-domain tier).
     lubrication : {"dry", "wet", "greased"}
         Rail state: ``wet`` scales wear as a natural wet rail; ``greased``
         lubricates the gauge corner and face (the greased friction of
