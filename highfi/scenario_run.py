@@ -55,7 +55,7 @@ class _Run:
     def __init__(self, scenario, params, assumptions, rails, keep_patches=False):
         self.scenario, self.params, self.assumptions, self.rails = (scenario, params,
                                                                     assumptions, rails)
-        # Every patch record with the rail it loads, when asked (patch_records).
+        # Every patch record with its rail and weight, when asked (patch_records).
         self.patches = [] if keep_patches else None
         self.vehicle = preset(scenario.vehicle)
         self.parameters = scenario_curving_parameters(scenario, assumptions)
