@@ -11,12 +11,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from planner.commands import (calibrate, contact, doe, dynamics, evolve, ingest, plan, predict,
-                              report, retrain, risk, run_in_table, scatter_table, serve, simulate,
-                              train)
+from planner.commands import (calibrate, contact, doe, dynamics, evolve, fidelity, ingest, plan,
+                              predict, report, retrain, risk, run_in_table, scatter_table, serve,
+                              simulate, train)
 
 COMMANDS = (contact, simulate, evolve, dynamics, scatter_table, run_in_table, doe, train,
-            calibrate, predict, risk, plan, report, serve, ingest, retrain)
+            calibrate, fidelity, predict, risk, plan, report, serve, ingest, retrain)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -23,7 +23,10 @@ package, a neural-network ensemble trained on
 
 A store version loads as a :class:`CalibratedModel`: the surrogate's answers
 mapped onto the calibrated damage parameters
-(:meth:`planner.retrain.calibration.Calibration.adjust`).
+(:meth:`planner.retrain.calibration.Calibration.adjust`).  With a fidelity
+correction (``magicwear fidelity``, ``--fidelity-correction``) the model
+loads as a :class:`CorrectedModel`: its rates scaled towards the
+time-domain tier's (:class:`surrogates.fidelity.FidelityCorrection`).
 
 :class:`SimulatorModel` answers the same questions with the high-fidelity
 simulator (exact within the model chain, no uncertainty, seconds instead of
@@ -39,10 +42,20 @@ import pandas as pd
 
 from planner.store import resolve_model
 
-__all__ = ["load_model", "SimulatorModel", "CalibratedModel"]
+__all__ = ["load_model", "SimulatorModel", "CalibratedModel", "CorrectedModel",
+           "SHIPPED_CORRECTION", "SHIPPED_CORRECTION_NAME"]
+
+#: The fidelity correction shipped with the package, fitted by ``magicwear
+#: fidelity`` on ``datasets/fidelity_quasi_static.parquet`` and
+#: ``datasets/fidelity_dynamic_curve.parquet`` (480 scenarios of the default
+#: space, seed 21, through both tiers).
+SHIPPED_CORRECTION = Path(__file__).resolve().parent / "data" / "fidelity_correction"
+#: The ``--fidelity-correction`` value that names :data:`SHIPPED_CORRECTION`.
+SHIPPED_CORRECTION_NAME = "shipped"
 
 
-def load_model(path: str | Path | None = None, *, estimator: bool = False):
+def load_model(path: str | Path | None = None, *, estimator: bool = False,
+               correction: str | Path | None = None):
     """The model a ``--model`` path names (:func:`planner.store.resolve_model`).
 
     Parameters
@@ -54,19 +67,25 @@ def load_model(path: str | Path | None = None, *, estimator: bool = False):
         False: the prediction-only surrogate, which loads without
         scikit-learn (``surrogates.load(..., estimator=False)``); True: the
         refittable estimator.
+    correction : path, ``"shipped"`` or None
+        A fidelity correction folder (``magicwear fidelity``), or
+        ``"shipped"`` for :data:`SHIPPED_CORRECTION`: the answers are
+        scaled by it (:class:`CorrectedModel`).
 
     Returns
     -------
-    surrogate or CalibratedModel
+    surrogate, CalibratedModel or CorrectedModel
         The surrogate itself for a surrogate folder; a :class:`CalibratedModel`
         for a store version, whose ``card_`` names the store model, its
-        version and its calibration.
+        version and its calibration; either wrapped in a
+        :class:`CorrectedModel` with a correction.
 
     Raises
     ------
     ValueError
         One line naming the path: see :func:`planner.store.resolve_model`,
-        ``surrogates.load`` and ``Calibration.from_json``.
+        ``surrogates.load``, ``Calibration.from_json`` and
+        ``FidelityCorrection.load``.
 
     Examples
     --------
@@ -77,17 +96,22 @@ def load_model(path: str | Path | None = None, *, estimator: bool = False):
     import surrogates  # the network stack loads only when a model is asked for
 
     resolved = resolve_model(path)
-    surrogate = surrogates.load(resolved.surrogate, estimator=estimator)
-    if resolved.calibration is None:
-        return surrogate
-    from planner.retrain.calibration import Calibration
+    model = surrogates.load(resolved.surrogate, estimator=estimator)
+    if resolved.calibration is not None:
+        from planner.retrain.calibration import Calibration
 
-    try:
-        calibration = Calibration.from_json(resolved.calibration.read_text())
-    except ValueError as error:
-        raise ValueError(f"{resolved.calibration}: {error}") from None
-    return CalibratedModel(surrogate, calibration,
-                           resolved.card(surrogate.card_, calibration.to_dict()))
+        try:
+            calibration = Calibration.from_json(resolved.calibration.read_text())
+        except ValueError as error:
+            raise ValueError(f"{resolved.calibration}: {error}") from None
+        model = CalibratedModel(model, calibration,
+                                resolved.card(model.card_, calibration.to_dict()))
+    if correction is None:
+        return model
+    from surrogates.fidelity import FidelityCorrection
+
+    folder = SHIPPED_CORRECTION if str(correction) == SHIPPED_CORRECTION_NAME else correction
+    return CorrectedModel(model, FidelityCorrection.load(folder), source=str(correction))
 
 
 class CalibratedModel:
@@ -113,6 +137,71 @@ class CalibratedModel:
     def predict_frame(self, X: pd.DataFrame, strict: bool = False) -> pd.DataFrame:
         """The surrogate's ``predict_frame`` with wear, crack growth and DI rescaled."""
         return self.calibration.adjust(X, self.surrogate.predict_frame(X, strict=strict))
+
+
+class CorrectedModel:
+    """A model whose answers are scaled by a multi-fidelity correction.
+
+    Each corrected target's mean ``y`` becomes ``y f``, with ``f`` the
+    correction's fitted ratio of the time-domain to the quasi-static tier at
+    the query (:meth:`surrogates.fidelity.FidelityCorrection.answers`); its
+    standard deviation ``s`` becomes ``f sqrt(s^2 + y^2 r^2)``, with ``r`` the
+    ratio's residual spread on the log scale (the delta method, the two
+    errors taken as independent).  The other targets pass unchanged.  A query
+    outside the scenarios the ratio was fitted on is flagged as out of the
+    domain (``in_domain`` false, with the reason), as the surrogate's own
+    domain test flags its queries.
+
+    Parameters
+    ----------
+    model : surrogate, CalibratedModel or SimulatorModel
+        Answers ``predict_frame``.
+    correction : surrogates.fidelity.FidelityCorrection
+        Fitted or loaded.
+    source : str, optional
+        Where the correction came from, for the card.
+    domain_test : bool, default True
+        Flag the queries outside the correction's scenarios; False leaves
+        ``in_domain`` the model's own (the simulator's: converged).
+    """
+
+    def __init__(self, model, correction, source: str = "", domain_test: bool = True):
+        self.model = model
+        self.correction = correction
+        self.domain_test = domain_test
+        card = dict(getattr(model, "card_", {}) or {})
+        correction_card = getattr(correction, "card_", {}) or {}
+        training = correction_card.get("training", {}).get("provenance", {})
+        card["fidelity_correction"] = {
+            "source": source, "targets": list(correction.corrected_),
+            "datasets": {tier: training.get(tier) for tier in ("quasi_static", "dynamic")},
+            "metrics": correction_card.get("metrics", {})}
+        self.card_ = card
+
+    def predict_frame(self, X: pd.DataFrame, strict: bool = False) -> pd.DataFrame:
+        """The model's ``predict_frame`` with the corrected targets scaled."""
+        out = self.model.predict_frame(X, strict=strict)
+        ratio = self.correction.answers(X)
+        for name in self.correction.corrected_:
+            if name not in out.columns:
+                continue
+            factor, spread = ratio[name], ratio[f"{name}_log_std"]
+            mean = out[name].to_numpy(dtype=float)
+            std = out[f"{name}_std"].to_numpy(dtype=float)
+            out[name] = mean * factor
+            out[f"{name}_std"] = factor * np.sqrt(std ** 2 + (mean * spread) ** 2)
+        outside = ~ratio["in_domain"] if self.domain_test else np.zeros(len(out), bool)
+        if strict and outside.any():
+            raise ValueError(f"{int(outside.sum())} of {len(out)} queries lie outside the "
+                             "scenarios of the fidelity correction")
+        if outside.any():
+            notes = out["domain_note"].to_numpy(dtype=object).copy()
+            for row in np.flatnonzero(outside):
+                reason = f"fidelity correction: {ratio['domain_note'][row]}"
+                notes[row] = f"{notes[row]}; {reason}" if notes[row] else reason
+            out["domain_note"] = notes
+            out["in_domain"] = out["in_domain"].to_numpy(dtype=bool) & ~outside
+        return out
 
 
 class SimulatorModel:

@@ -8,7 +8,7 @@ from datetime import date
 from pathlib import Path
 
 from planner.commands.report import add_report_options, write_report
-from planner.commands.risk import add_network_arguments, network_risk
+from planner.commands.risk import add_network_arguments, model_of, network_risk
 
 #: Curve-rails ``magicwear plan`` checks with the simulator unless ``--verify`` says otherwise.
 VERIFY_DEFAULT = 10
@@ -94,7 +94,6 @@ def run(args) -> int:
     int
         Exit status 0 (bad input raises a one-line ``ValueError`` or ``OSError``).
     """
-    from planner.models import load_model
     from planner.plan.outputs import plan_outputs
     from planner.plan.parameters import PlanParameters
 
@@ -109,7 +108,7 @@ def run(args) -> int:
     checks = VERIFY_DEFAULT if args.verify is None else args.verify
     if checks < 0:
         raise ValueError(f"--verify must be a whole number >= 0, got {checks}")
-    model = load_model(args.model)
+    model = model_of(args)
     risk = network_risk(args, model)
     outputs = plan_outputs(risk, params)
     verify = None

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from planner.commands.risk import add_model_argument
+from planner.commands.risk import add_model_argument, model_of
 
 
 def add_parser(subparsers) -> None:
@@ -41,9 +41,7 @@ def run(args) -> int:
     int
         Exit status 0 (bad input raises a one-line ``ValueError`` or ``OSError``).
     """
-    from planner.models import load_model
-
-    model = load_model(args.model)
+    model = model_of(args)
     try:
         queries = pd.read_csv(args.input)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:

@@ -39,11 +39,24 @@ def display_columns(risk):
 
 
 def add_model_argument(parser) -> None:
-    """``--model``, as :func:`planner.store.resolve_model` reads it (risk, plan, serve, predict)."""
+    """``--model``, as :func:`planner.store.resolve_model` reads it, and
+    ``--fidelity-correction`` (risk, plan, serve, predict)."""
     parser.add_argument("--model", default=None,
                         help="surrogate folder (magicwear train), a store's model STORE/<name> "
                              "(its current version) or a store version STORE/<name>/v<N> "
                              "(default: the shipped model)")
+    parser.add_argument("--fidelity-correction", default=None, metavar="DIR",
+                        help="scale the model's T-gamma, damage index, worn area, natural wear "
+                             "and crack growth towards the time-domain tier's: a folder of "
+                             "magicwear fidelity, or 'shipped' for the package's (default: "
+                             "none, the quasi-static tier's rates)")
+
+
+def model_of(args):
+    """The model that ``--model`` and ``--fidelity-correction`` name (``load_model``)."""
+    from planner.models import load_model
+
+    return load_model(args.model, correction=args.fidelity_correction)
 
 
 def add_network_arguments(parser) -> None:
@@ -109,9 +122,7 @@ def run(args) -> int:
     int
         Exit status 0 (bad input raises a one-line ``ValueError`` or ``OSError``).
     """
-    from planner.models import load_model
-
-    risk = network_risk(args, load_model(args.model))
+    risk = network_risk(args, model_of(args))
     shown = risk if args.top is None else risk.head(args.top)
     if args.json:
         records = json.loads(shown[list(_JSON)].to_json(orient="records"))
@@ -120,6 +131,8 @@ def run(args) -> int:
     print(format_table(display_columns(shown).to_dict("records"), _TABLE, align="left"))
     outside = int((~risk.in_domain.astype(bool)).sum())
     if outside:
-        print(f"{outside} of {len(risk)} curve-rails lie outside the surrogate's training "
-              "domain (in_domain false): check them with `magicwear simulate`.")
+        scenarios = ("the surrogate's training scenarios or the fidelity correction's"
+                     if args.fidelity_correction else "the surrogate's training domain")
+        print(f"{outside} of {len(risk)} curve-rails lie outside {scenarios} (in_domain "
+              "false; --json gives each one's domain_note): check them with `magicwear simulate`.")
     return 0

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import socket
 
-from planner.commands.risk import add_model_argument
+from planner.commands.risk import add_model_argument, model_of
 
 #: On SIGINT or SIGTERM the server stops accepting connections and gives the
 #: requests in flight this long to finish [s] before it cancels them.
@@ -98,20 +98,21 @@ def run(args) -> int:
     """
     import uvicorn
 
-    from planner.models import load_model
     from planner.network import load_network
     from planner.service import create_app
     from planner.service.plan_view import PlanView
 
     sock = listening_socket(args.host, args.port)
     try:
-        model = load_model(args.model)
+        model = model_of(args)
         network = load_network(args.network)[0] if args.network else None
         plan = PlanView.load(args.plan) if args.plan else None
         app = create_app(model, network, plan)
         host, port = sock.getsockname()[:2]
         version = model.card_.get("version")
         served = (args.model or "shipped default") + (f", version {version}" if version else "")
+        if args.fidelity_correction:
+            served += f", fidelity correction {args.fidelity_correction}"
         loaded = f", {network.curve_id.nunique()} curves" if network is not None else ""
         loaded += f", plan {plan.path}" if plan is not None else ""
         print(f"magicwear serve: http://{host}:{port} (model {served}{loaded})", flush=True)

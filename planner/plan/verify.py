@@ -5,12 +5,16 @@ A plan acts on the surrogate's answers.  :func:`verify_risk` takes the
 :func:`planner.risk.risk_order`), simulates every vehicle of their traffic
 mix again with the high-fidelity simulator (:class:`planner.models.SimulatorModel`;
 under a store version's calibration the simulator's answers are rescaled by
-it, as the surrogate's are), sums them over the mix exactly as the risk
+it, as the surrogate's are, and under a fidelity correction scaled by the
+same factors), sums them over the mix exactly as the risk
 table does (:func:`planner.risk.risk_columns`) and sets both answers side
 by side: crack growth, natural wear and the artificial removal they call
 for, whether the simulator's rate lies inside the surrogate's 90 % interval
 (mean +- 1.645 standard deviations) and whether the grinding decision
-(artificial removal needed or not) would change.
+(artificial removal needed or not) would change.  Under a fidelity
+correction the surrogate's interval holds the correction's own spread too
+(:class:`planner.models.CorrectedModel`), which the check, applying the same
+factors to both, does not test: its coverage then reads high.
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from planner.models import CalibratedModel, SimulatorModel
+from planner.models import CalibratedModel, CorrectedModel, SimulatorModel
 from planner.risk import RISK_TARGETS, risk_columns
 from planner.traffic import traffic_mix
 from surrogates.intervals import DEFAULT_LEVEL, interval_z
@@ -41,7 +45,10 @@ VERIFY_COLUMNS = ("risk_rank", "curve_id", "rail", "radius_m", "traffic",
 
 
 def simulator_like(model):
-    """The simulator behind ``model``'s interface, under its calibration if it has one."""
+    """The simulator behind ``model``'s interface, under its calibration and its
+    fidelity correction where it has them."""
+    if isinstance(model, CorrectedModel):
+        return CorrectedModel(simulator_like(model.model), model.correction, domain_test=False)
     simulator = SimulatorModel([*RISK_TARGETS, *(f"low_{name}" for name in RISK_TARGETS)])
     if isinstance(model, CalibratedModel):
         return CalibratedModel(simulator, model.calibration, model.card_)

@@ -305,11 +305,14 @@ def _model(folder: PlanFolder) -> Section:
     target_text = (f"Held-out metrics on {held_out.get('n_test')} rows, trained on "
                    f"{held_out.get('n_train')}; rmse and mae in the target's unit."
                    if per_target else "The model card records no held-out metrics.")
+    correction = card.get("fidelity_correction")
+    domain = ("surrogate's training domain or the fidelity correction's scenarios"
+              if correction else "surrogate's training domain")
     outside = folder.risk[~folder.risk["in_domain"]]
     warning_text = (f"{len(outside)} of {len(folder.risk)} curve-rails lie outside the "
-                    "surrogate's training domain: their rates are extrapolated; check them with "
+                    f"{domain}: their rates are extrapolated; check them with "
                     "magicwear simulate." if len(outside) else
-                    "Every curve-rail lies inside the surrogate's training domain.")
+                    f"Every curve-rail lies inside the {domain}.")
     warnings = _table(outside, (("risk_rank", "rank", "{:d}"), ("curve_id", "curve", "{}"),
                                 ("rail", "rail", "{}"), ("radius_m", "radius [m]", "{:.0f}"),
                                 ("domain_note", "domain note", "{}")), "Domain warnings")
@@ -317,7 +320,26 @@ def _model(folder: PlanFolder) -> Section:
         _pairs(rows, "Surrogate model card"), Text(target_text),
         Table(header=("target", "unit", "r2", "r2 (transformed)", "rmse", "mae"),
               rows=tuple(targets), caption="Targets"),
-        Text(warning_text), warnings])
+        *_fidelity_correction(correction), Text(warning_text), warnings])
+
+
+def _fidelity_correction(correction: dict | None) -> list:
+    """The report's account of a fidelity correction (none without one)."""
+    if not correction:
+        return []
+    held_out = (correction.get("metrics") or {}).get("held_out") or {}
+    dynamic = (correction.get("datasets") or {}).get("dynamic") or {}
+    text = (f"The rates are scaled towards the time-domain tier's by the fidelity correction "
+            f"{correction.get('source', '')} ({', '.join(correction.get('targets', []))}), "
+            f"fitted on {held_out.get('fitted', '?')} scenarios run through both tiers "
+            f"({dynamic.get('tier', '')}, {dynamic.get('path', '')}) and tested on "
+            f"{held_out.get('held_out', '?')} others: R² of the time-domain tier's log values.")
+    rows = tuple((name, *(_cell(m.get(key), "{:.3g}") for key in
+                          ("r2_log_quasi_static", "r2_log_corrected", "median_ratio")))
+                 for name, m in (held_out.get("targets") or {}).items())
+    return [Text(text), Table(header=("target", "quasi-static", "corrected",
+                                      "median time-domain / quasi-static"),
+                              rows=rows, caption="Fidelity correction on held-out scenarios")]
 
 
 _VERIFY_COLUMNS = (
