@@ -13,12 +13,15 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from fastapi.testclient import TestClient
 
 from highfi.doe import load_space
 from planner.cli import main
 from planner.models import CorrectedModel, SimulatorModel, load_model
+from planner.network import network_from_records
 from planner.plan.verify import simulator_like, verify_risk
 from planner.risk import curve_risk, vehicle_queries
+from planner.service import create_app
 from surrogates import PolynomialSurrogate, save
 from surrogates.fidelity import CORRECTED_TARGETS, FidelityCorrection
 from surrogates.tiers import paired_tiers, tier_agreement
@@ -286,3 +289,22 @@ def test_the_shipped_correction_was_fitted_on_the_shipped_pair_of_the_default_sp
     # Corrected, the time-domain tier's rates are better predicted on every target.
     for name, entry in held_out["targets"].items():
         assert entry["r2_log_corrected"] > entry["r2_log_quasi_static"], name
+
+
+def test_the_service_answers_with_the_correction_as_curve_risk_does(network):
+    corrected = load_model(correction="shipped")
+    record = {"curve_id": "c1", "radius_m": 450.0, "cant_mm": 110.0, "line_speed_kmh": 90.0,
+              "rail": "high", "mgt_per_year": 25.0, "rail_grade": "R260",
+              "traffic": [{"vehicle": "passenger", "share": 0.4},
+                          {"vehicle": "freight", "share": 0.6}],
+              "lubrication": "dry", "crack_depth_mm": 0.1, "wear_mm": 1.5}
+    with TestClient(create_app(corrected, network)) as client:
+        answer = client.post("/risk", json=record).json()
+        card = client.get("/model").json()
+    row = {**record, "line": "-", "km_start": 0.0, "length_m": 1.0,
+           "traffic": "passenger:0.4;freight:0.6"}
+    expected = curve_risk(network_from_records([row])[0], corrected).iloc[0]
+    for name in ("crack_growth_mm_per_MGT", "crack_growth_mm_per_MGT_std",
+                 "natural_wear_mm_per_MGT", "tgamma_N"):
+        assert answer[name] == pytest.approx(expected[name], rel=1e-9), name
+    assert card["fidelity_correction"]["source"] == "shipped"
