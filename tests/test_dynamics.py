@@ -13,6 +13,9 @@ from highfi.dynamics import Track, dynamic_vehicle, run
 from highfi.dynamics.irregularities import (IRREGULARITY_FIELDS, band_standard_deviation_mm,
                                             irregularities)
 from highfi.dynamics.stability import is_stable
+from highfi.geometry import contact_geometry
+from highfi.profiles import standard
+from highfi.vehicle import preset
 from planner.cli import main
 
 
@@ -135,6 +138,36 @@ def test_hunting_above_the_critical_speed_only():
     assert stable and amplitude < 0.01
     stable, amplitude = is_stable("passenger", 300.0)
     assert not stable and amplitude > 2.0
+
+
+def test_a_softly_guided_wheelset_oscillates_at_klingels_kinematic_wavelength():
+    """Klingel's kinematic oscillation of a wheelset on tangent track,
+    ``L = 2 pi sqrt(r0 b0 / lambda)`` (J. Klingel, "Über den Lauf der
+    Eisenbahnwagen auf gerader Bahn", Organ für die Fortschritte des
+    Eisenbahnwesens 38, 1883, 113-123; A. H. Wickens, *Fundamentals of rail
+    vehicle dynamics*, Swets & Zeitlinger, 2003, ch. 2), with ``b0`` half the
+    track base and the equivalent conicity of new
+    S1002 on UIC60 1:40 at each half-wave's amplitude (EN 15302 harmonic
+    linearisation of the contact table's rolling-radius difference): the
+    passenger vehicle with its primary suspension softened to 0.3 MN/m at 20
+    km/h, from 3 mm.  Measured: within 0.5 % from 3 to 1.9 mm (1-4 % at 1 mm,
+    where the conicity changes fastest with amplitude)."""
+    geometry = contact_geometry(standard("S1002"), standard("UIC60"),
+                                shifts_mm=np.arange(-5.0, 5.001, 0.05))
+    vehicle = preset("passenger")
+    b0 = 0.5 * TRACK_BASE_M
+    result = run("passenger", Track.tangent(50.0), 20.0, initial_shift_mm=3.0,
+                 output_step_m=0.02, kx_MN_per_m=0.3, ky_MN_per_m=0.3)
+    s = result.states["s_m"].to_numpy()
+    y = result.states["wheelset1_shift_mm"].to_numpy()
+    k = np.flatnonzero(np.sign(y[1:]) != np.sign(y[:-1]))
+    crossings = s[k] - y[k] * (s[k + 1] - s[k]) / (y[k + 1] - y[k])
+    assert len(crossings) >= 4
+    for start, end in zip(crossings[:3], crossings[1:4]):
+        peak = np.abs(y[(s >= start) & (s <= end)]).max()
+        conicity = geometry.equivalent_conicity(peak)
+        klingel = np.pi * np.sqrt(vehicle.wheel_radius_m * b0 / conicity)
+        assert end - start == pytest.approx(klingel, rel=0.01)
 
 
 def test_irregularity_classes_rise_and_realise_their_spectrum():
