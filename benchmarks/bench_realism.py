@@ -28,7 +28,9 @@ the same run on one core:
    rails (and, for an own run-in, evolves them), the second finds them in
    the caches; the ratio of each configuration's second-call median to the
    single-point chain's;
-4. ``highfi.evolve`` over 50 MGT of passenger traffic in R 1100 m from new
+4. the envelope's curves through the time-domain tier, and the default
+   chain's rates scaled by the shipped fidelity correction;
+5. ``highfi.evolve`` over 50 MGT of passenger traffic in R 1100 m from new
    rails: steps and wall time (the target is at most 10 s).
 
 The own run-in configuration sweeps fewer radii (``--run-in-sweep-points``,
@@ -97,20 +99,52 @@ def run(vehicle, radius_m, fields, params):
     return result, (time.perf_counter() - start) * 1e3
 
 
-def envelope(name, fields, params) -> None:
+def envelope(name, rates) -> None:
+    """Print ``rates(vehicle, radius)`` (a mapping with the high and low rail's natural
+    wear, the high rail's crack growth and ``converged``) against the envelope."""
     print(f"\n{name}: natural wear against the field envelope [mm/MGT]")
     print(f"{'vehicle':10s} {'R [m]':>6s} {'high':>9s} {'band':>12s} {'low':>9s} {'max':>6s} "
           f"{'crack':>9s}  crack>wear  converged")
     inside = 0
     for vehicle in VEHICLES:
         for radius, lo, hi, low_hi in BANDS:
-            r = run(vehicle, radius, fields, params)[0]
-            high, low = r.natural_wear_mm_per_MGT, r.low_natural_wear_mm_per_MGT
-            inside += (lo <= high <= hi) + (low <= low_hi)
+            r = rates(vehicle, radius)
+            high, low = r["natural_wear_mm_per_MGT"], r["low_natural_wear_mm_per_MGT"]
+            crack = r["crack_growth_mm_per_MGT"]
+            inside += int(lo <= high <= hi) + int(low <= low_hi)
             print(f"{vehicle:10s} {radius:6d} {high:9.3g} {lo:5g}-{hi:<6g} {low:9.3g} "
-                  f"{low_hi:6g} {r.crack_growth_mm_per_MGT:9.3g}  "
-                  f"{'yes' if r.crack_growth_mm_per_MGT > high else 'no':10s}  {r.converged}")
+                  f"{low_hi:6g} {crack:9.3g}  {'yes' if crack > high else 'no':10s}  "
+                  f"{bool(r['converged'])}")
     print(f"{inside} of {2 * len(VEHICLES) * len(BANDS)} envelope points inside")
+
+
+def time_domain_envelope() -> None:
+    """The envelope's curves through the time-domain tier (each on its test track,
+    ``highfi.dynamics.fidelity.curve_batch``: one new S1002, the class's
+    irregularities), and the default quasi-static results scaled by the shipped
+    fidelity correction (``--fidelity-correction shipped``)."""
+    import pandas as pd
+
+    from highfi.dynamics.fidelity import curve_batch
+    from planner.models import SHIPPED_CORRECTION
+    from surrogates.fidelity import FidelityCorrection
+
+    points = [(vehicle, radius) for vehicle in VEHICLES for radius, *_ in BANDS]
+    frame = pd.DataFrame([curve_scenario(vehicle, radius, {}).to_dict() for vehicle, radius
+                          in points]).assign(scenario_id=range(len(points)))
+    dynamic = dict(zip(points, curve_batch(frame).to_dict("records")))
+    envelope("time-domain tier (QN1 irregularities, one new S1002, run-in table)",
+             lambda vehicle, radius: dynamic[vehicle, radius])
+    correction = FidelityCorrection.load(SHIPPED_CORRECTION)
+    factor = correction.factor(frame)
+
+    def corrected(vehicle, radius):
+        row = points.index((vehicle, radius))
+        rates = run(vehicle, radius, {}, None)[0].to_dict()
+        return {**rates, **{name: rates[name] * float(factor[name].iloc[row])
+                            for name in correction.corrected_}}
+
+    envelope("default scaled by the shipped fidelity correction", corrected)
 
 
 def sweep(name, fields, params, points, start_m=500.0) -> list[float]:
@@ -155,10 +189,12 @@ def main() -> None:
               f"{time.perf_counter() - start:.1f} s")
         medians = {}
         for name, (fields, params) in configurations().items():
-            envelope(name, fields, params)
+            envelope(name, lambda vehicle, radius, fields=fields, params=params:
+                     run(vehicle, radius, fields, params)[0].to_dict())
             points, start_m = ((args.run_in_sweep_points, 700.0) if name == RUN_IN
                                else (args.sweep_points, 500.0))
             medians[name] = float(np.median(sweep(name, fields, params, points, start_m)))
+        time_domain_envelope()
     single = medians.pop(SINGLE_POINT)
     for name, median in medians.items():
         print(f"\n{name} / single-point chain, median time per scenario: x{median / single:.1f}")
