@@ -111,7 +111,11 @@ def load_model(path: str | Path | None = None, *, estimator: bool = False,
     from surrogates.fidelity import FidelityCorrection
 
     folder = SHIPPED_CORRECTION if str(correction) == SHIPPED_CORRECTION_NAME else correction
-    return CorrectedModel(model, FidelityCorrection.load(folder), source=str(correction))
+    try:
+        loaded = FidelityCorrection.load(folder)
+    except ValueError as error:
+        raise ValueError(f"fidelity correction {error}") from None
+    return CorrectedModel(model, loaded, source=str(correction))
 
 
 class CalibratedModel:

@@ -171,6 +171,11 @@ def test_a_surrogate_that_is_no_correction_is_refused(tmp_path):
     status, text = run_cli("risk", "--network", str(EXAMPLE_NETWORK), "--top", "3",
                            "--fidelity-correction", str(tmp_path / "plain"))
     assert status == 2 and "not a fidelity correction" in text
+    status, text = run_cli("plan", "--network", str(EXAMPLE_NETWORK), "--years", "1",
+                           "--out", str(tmp_path / "plan"),
+                           "--fidelity-correction", str(tmp_path / "no"))
+    assert status == 2 and text.count("\n") == 1
+    assert "fidelity correction " in text and "no such directory" in text
 
 
 class _Constant:
