@@ -45,7 +45,7 @@ import pandas as pd
 from highfi.doe import run as run_doe
 from highfi.dynamics.fidelity import curve_batch
 from planner.cli import main as magicwear
-from surrogates.fidelity import FidelityCorrection
+from surrogates.fidelity_ratio import FidelityRatio
 from surrogates.tiers import paired_tiers
 
 SPEC = Path(__file__).resolve().parents[1] / "datasets" / "default_space.toml"
@@ -88,7 +88,7 @@ def report(args, folder: Path) -> None:
                             "--out", str(Path(out) / "correction")])
         if status:
             raise SystemExit(status)
-        correction = FidelityCorrection.load(Path(out) / "correction")
+        correction = FidelityRatio.load(Path(out) / "correction")
     if args.reseed:
         run_to_run(args, paired_tiers(paths["quasi_static"], paths["dynamic_curve"]), correction)
 

@@ -127,7 +127,7 @@ def time_domain_envelope() -> None:
 
     from highfi.dynamics.fidelity import curve_batch
     from planner.models import SHIPPED_CORRECTION
-    from surrogates.fidelity import FidelityCorrection
+    from surrogates.fidelity_ratio import FidelityRatio
 
     points = [(vehicle, radius) for vehicle in VEHICLES for radius, *_ in BANDS]
     frame = pd.DataFrame([curve_scenario(vehicle, radius, {}).to_dict() for vehicle, radius
@@ -135,7 +135,7 @@ def time_domain_envelope() -> None:
     dynamic = dict(zip(points, curve_batch(frame).to_dict("records")))
     envelope("time-domain tier (QN1 irregularities, one new S1002, run-in table)",
              lambda vehicle, radius: dynamic[vehicle, radius])
-    correction = FidelityCorrection.load(SHIPPED_CORRECTION)
+    correction = FidelityRatio.load(SHIPPED_CORRECTION)
     factor = correction.factor(frame)
 
     def corrected(vehicle, radius):

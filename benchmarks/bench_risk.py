@@ -5,6 +5,7 @@ repeating the shipped example network under new curve ids, then times
 
 - the whole command ``magicwear risk --network FILE --top 20`` in a fresh
   process (interpreter start, imports, model load, validation, risk, output),
+  without and with ``--fidelity-correction shipped``,
 - and, in this process, the network validation and :func:`planner.risk.curve_risk`
   alone with the model already loaded.
 
@@ -55,11 +56,12 @@ def main() -> None:
         network.to_csv(path, index=False)
         command = [sys.executable, "-m", "planner.cli", "risk", "--network", str(path),
                    "--top", "20"]
-        walls = []
+        walls = {"": [], " --fidelity-correction shipped": []}
         for _ in range(args.repeats):
-            start = time.perf_counter()
-            subprocess.run(command, check=True, capture_output=True)
-            walls.append(time.perf_counter() - start)
+            for option, times in walls.items():
+                start = time.perf_counter()
+                subprocess.run(command + option.split(), check=True, capture_output=True)
+                times.append(time.perf_counter() - start)
 
         from planner.models import load_model
         from planner.network import load_network
@@ -76,8 +78,9 @@ def main() -> None:
         risk_s = time.perf_counter() - start
     print(f"machine: {os.cpu_count()} cores; network of {args.curves} curves, "
           f"{len(network)} curve-rail rows")
-    print(f"magicwear risk, whole command: median {statistics.median(walls):.2f} s over "
-          f"{args.repeats} runs (target <= 1 s)")
+    for option, times in walls.items():
+        print(f"magicwear risk{option}, whole command: median {statistics.median(times):.2f} s "
+              f"over {args.repeats} runs (target <= 1 s)")
     print(f"  in process: model load {load_s:.2f} s, validation {validate_s:.2f} s, "
           f"risk {risk_s:.2f} s")
 

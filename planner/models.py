@@ -26,7 +26,8 @@ mapped onto the calibrated damage parameters
 (:meth:`planner.retrain.calibration.Calibration.adjust`).  With a fidelity
 correction (``magicwear fidelity``, ``--fidelity-correction``) the model
 loads as a :class:`CorrectedModel`: its rates scaled towards the
-time-domain tier's (:class:`surrogates.fidelity.FidelityCorrection`).
+time-domain tier's (:class:`surrogates.fidelity_ratio.FidelityRatio`, fitted by
+:class:`surrogates.fidelity.FidelityCorrection`).
 
 :class:`SimulatorModel` answers the same questions with the high-fidelity
 simulator (exact within the model chain, no uncertainty, seconds instead of
@@ -85,7 +86,7 @@ def load_model(path: str | Path | None = None, *, estimator: bool = False,
     ValueError
         One line naming the path: see :func:`planner.store.resolve_model`,
         ``surrogates.load``, ``Calibration.from_json`` and
-        ``FidelityCorrection.load``.
+        ``FidelityRatio.load``.
 
     Examples
     --------
@@ -108,11 +109,11 @@ def load_model(path: str | Path | None = None, *, estimator: bool = False,
                                 resolved.card(model.card_, calibration.to_dict()))
     if correction is None:
         return model
-    from surrogates.fidelity import FidelityCorrection
+    from surrogates.fidelity_ratio import FidelityRatio
 
     folder = SHIPPED_CORRECTION if str(correction) == SHIPPED_CORRECTION_NAME else correction
     try:
-        loaded = FidelityCorrection.load(folder)
+        loaded = FidelityRatio.load(folder)
     except ValueError as error:
         raise ValueError(f"fidelity correction {error}") from None
     return CorrectedModel(model, loaded, source=str(correction))
@@ -148,7 +149,7 @@ class CorrectedModel:
 
     Each corrected target's mean ``y`` becomes ``y f``, with ``f`` the
     correction's fitted ratio of the time-domain to the quasi-static tier at
-    the query (:meth:`surrogates.fidelity.FidelityCorrection.answers`); its
+    the query (:meth:`surrogates.fidelity_ratio.FidelityRatio.answers`); its
     standard deviation ``s`` becomes ``f sqrt(s^2 + y^2 r^2)``, with ``r`` the
     ratio's residual spread on the log scale (the delta method, the two
     errors taken as independent).  The other targets pass unchanged.  A query
@@ -160,8 +161,9 @@ class CorrectedModel:
     ----------
     model : surrogate, CalibratedModel or SimulatorModel
         Answers ``predict_frame``.
-    correction : surrogates.fidelity.FidelityCorrection
-        Fitted or loaded.
+    correction : surrogates.fidelity_ratio.FidelityRatio
+        Loaded (:meth:`~surrogates.fidelity_ratio.FidelityRatio.load`) or a
+        fitted :class:`surrogates.fidelity.FidelityCorrection`.
     source : str, optional
         Where the correction came from, for the card.
     domain_test : bool, default True
@@ -182,30 +184,55 @@ class CorrectedModel:
             "metrics": correction_card.get("metrics", {})}
         self.card_ = card
 
-    def predict_frame(self, X: pd.DataFrame, strict: bool = False) -> pd.DataFrame:
-        """The model's ``predict_frame`` with the corrected targets scaled."""
-        out = self.model.predict_frame(X, strict=strict)
+    def predict_columns(self, X, strict: bool = False) -> dict[str, np.ndarray]:
+        """The model's answers with the corrected targets scaled, as arrays.
+
+        Parameters
+        ----------
+        X : DataFrame or mapping of str to array
+            The queries (the model's and the correction's inputs).
+        strict : bool, default False
+            Raise instead of flagging a query outside either domain.
+
+        Returns
+        -------
+        dict of str to ndarray
+            The columns of the model's ``predict_frame`` (``<target>``,
+            ``<target>_std``, ``in_domain``, ``domain_note``).
+        """
+        columns = getattr(self.model, "predict_columns", None)
+        if columns is not None:
+            out = dict(columns(X, strict=strict))
+        else:
+            frame = self.model.predict_frame(
+                X if isinstance(X, pd.DataFrame) else pd.DataFrame(X), strict=strict)
+            out = {name: frame[name].to_numpy() for name in frame.columns}
         ratio = self.correction.answers(X)
         for name in self.correction.corrected_:
-            if name not in out.columns:
+            if name not in out:
                 continue
             factor, spread = ratio[name], ratio[f"{name}_log_std"]
-            mean = out[name].to_numpy(dtype=float)
-            std = out[f"{name}_std"].to_numpy(dtype=float)
+            mean = np.asarray(out[name], dtype=float)
+            std = np.asarray(out[f"{name}_std"], dtype=float)
             out[name] = mean * factor
             out[f"{name}_std"] = factor * np.sqrt(std ** 2 + (mean * spread) ** 2)
-        outside = ~ratio["in_domain"] if self.domain_test else np.zeros(len(out), bool)
+        n = len(out["in_domain"])
+        outside = ~ratio["in_domain"] if self.domain_test else np.zeros(n, bool)
         if strict and outside.any():
-            raise ValueError(f"{int(outside.sum())} of {len(out)} queries lie outside the "
+            raise ValueError(f"{int(outside.sum())} of {n} queries lie outside the "
                              "scenarios of the fidelity correction")
         if outside.any():
-            notes = out["domain_note"].to_numpy(dtype=object).copy()
+            notes = np.asarray(out["domain_note"], dtype=object).copy()
             for row in np.flatnonzero(outside):
                 reason = f"fidelity correction: {ratio['domain_note'][row]}"
                 notes[row] = f"{notes[row]}; {reason}" if notes[row] else reason
             out["domain_note"] = notes
-            out["in_domain"] = out["in_domain"].to_numpy(dtype=bool) & ~outside
+            out["in_domain"] = np.asarray(out["in_domain"], dtype=bool) & ~outside
         return out
+
+    def predict_frame(self, X: pd.DataFrame, strict: bool = False) -> pd.DataFrame:
+        """:meth:`predict_columns` as a table on the queries' index."""
+        return pd.DataFrame(self.predict_columns(X, strict=strict), index=X.index)
 
 
 class SimulatorModel:

@@ -13,11 +13,12 @@ simulator's or a surrogate's prediction) by the fitted ratio.
 Both tiers' values are floored before the ratio is taken (the 5th
 percentile of the positive training values of each target and tier), so
 that rates of zero (no crack growth) give finite logarithms.
-:meth:`FidelityCorrection.answers` gives the factor with the polynomial's
-residual spread and its domain test (what ``planner.models.CorrectedModel``
-applies); :meth:`~FidelityCorrection.save` and
-:meth:`~FidelityCorrection.load` keep a fitted correction as a surrogate
-folder of the ratio polynomial (``magicwear fidelity`` writes one).
+:meth:`~FidelityCorrection.save` keeps a fitted correction as a surrogate
+folder of the ratio polynomial (``magicwear fidelity`` writes one), which
+:meth:`surrogates.fidelity_ratio.FidelityRatio.load` reads back without
+scikit-learn; both answer as :class:`~surrogates.fidelity_ratio.FidelityRatio`
+does (the factor, its spread and the domain test that
+``planner.models.CorrectedModel`` applies).
 
 Examples
 --------
@@ -43,9 +44,10 @@ import numpy as np
 import pandas as pd
 from sklearn.base import BaseEstimator
 
+from surrogates.fidelity_ratio import RATIO_PREFIX, FidelityRatio
 from surrogates.polynomial import PolynomialSurrogate
 
-__all__ = ["FidelityCorrection", "CORRECTED_TARGETS", "FLOOR_QUANTILE", "RATIO_PREFIX"]
+__all__ = ["FidelityCorrection", "CORRECTED_TARGETS", "FLOOR_QUANTILE"]
 
 #: Targets corrected by default: the rates and per-passage results the planner
 #: reads (the damage index with the T-gamma it follows from).
@@ -53,13 +55,11 @@ CORRECTED_TARGETS = ("tgamma_N", "di_per_axle", "wear_area_mm2", "natural_wear_m
                      "crack_growth_mm_per_MGT", "low_tgamma_N", "low_di_per_axle",
                      "low_wear_area_mm2", "low_natural_wear_mm_per_MGT",
                      "low_crack_growth_mm_per_MGT")
-#: Prefix of the fitted log ratio's name: target ``log_ratio_<name>`` corrects ``<name>``.
-RATIO_PREFIX = "log_ratio_"
 #: Quantile of a target's positive training values that floors it before the logarithm.
 FLOOR_QUANTILE = 0.05
 
 
-class FidelityCorrection(BaseEstimator):
+class FidelityCorrection(FidelityRatio, BaseEstimator):
     """Fitted ratio of a high-fidelity to a low-fidelity result, per target.
 
     Parameters
@@ -74,8 +74,7 @@ class FidelityCorrection(BaseEstimator):
     floors_ : dict
         Target -> the floor of its values [its unit].
     model_ : PolynomialSurrogate
-        The fit of the log ratios (targets ``log_ratio_<name>``); a
-        prediction-only polynomial when read by :meth:`load`.
+        The fit of the log ratios (targets ``log_ratio_<name>``).
     corrected_ : tuple of str
         The corrected targets, in the order of ``model_``'s.
     """
@@ -118,47 +117,6 @@ class FidelityCorrection(BaseEstimator):
         self.corrected_ = tuple(self.floors_)
         return self
 
-    def factor(self, X: pd.DataFrame) -> pd.DataFrame:
-        """The fitted ratio (high over low fidelity) of every target at ``X``."""
-        # Columns in the order of the fit's targets (log_ratio_<name> per target).
-        predicted = np.asarray(self.model_.predict(X), float).reshape(len(X), -1)
-        return pd.DataFrame({name: np.exp(predicted[:, k])
-                             for k, name in enumerate(self.corrected_)}, index=X.index)
-
-    def answers(self, X) -> dict[str, np.ndarray]:
-        """The ratio of every target at ``X``, its spread and the domain test.
-
-        Parameters
-        ----------
-        X : DataFrame or mapping of str to array
-            The queries' inputs (others are ignored).
-
-        Returns
-        -------
-        dict of str to ndarray
-            ``<name>`` (the factor) and ``<name>_log_std`` (the ratio
-            polynomial's cross-validated residual standard deviation of the log
-            ratio) for every corrected target; ``in_domain`` (bool: the query
-            lies among the scenarios the ratio was fitted on) and
-            ``domain_note`` (why not, "" where it does).
-        """
-        columns = self.model_.predict_columns(X)
-        out = {}
-        for name in self.corrected_:
-            out[name] = np.exp(columns[f"{RATIO_PREFIX}{name}"])
-            out[f"{name}_log_std"] = np.asarray(columns[f"{RATIO_PREFIX}{name}_std"], float)
-        out["in_domain"] = np.asarray(columns["in_domain"], bool)
-        out["domain_note"] = np.asarray(columns["domain_note"], object)
-        return out
-
-    def predict(self, X: pd.DataFrame, y_low: pd.DataFrame) -> pd.DataFrame:
-        """``y_low``'s targets times the fitted ratio (the other columns unchanged)."""
-        corrected = y_low.copy()
-        factor = self.factor(X)
-        for name in self.corrected_:
-            corrected[name] = y_low[name].to_numpy(float) * factor[name].to_numpy()
-        return corrected
-
     def save(self, directory, *, metrics: dict | None = None,
              provenance: dict | None = None) -> Path:
         """Write the fitted correction to ``directory`` (absent or empty).
@@ -182,32 +140,3 @@ class FidelityCorrection(BaseEstimator):
                                          "floor_quantile": FLOOR_QUANTILE}}
         record.update(provenance or {})
         return save(self.model_, directory, metrics=metrics, provenance=record)
-
-    @classmethod
-    def load(cls, directory) -> FidelityCorrection:
-        """A correction written by :meth:`save`; its ratio polynomial loads as the
-        prediction-only model (``surrogates.load(..., estimator=False)``), so it
-        answers :meth:`factor` and :meth:`answers` but cannot be refitted.
-
-        Raises
-        ------
-        ValueError
-            One line, for a folder that is no surrogate artifact or whose
-            targets are not log ratios.
-        """
-        from surrogates.store import load
-
-        model = load(directory, estimator=False)
-        names = list(model.target_names_)
-        if not names or not all(name.startswith(RATIO_PREFIX) for name in names):
-            raise ValueError(f"{directory}: not a fidelity correction (its targets are "
-                             f"{', '.join(names)}, not {RATIO_PREFIX}<name>)")
-        record = model.card_["training"]["provenance"].get("magicwear.fidelity", {})
-        correction = cls(targets=tuple(name.removeprefix(RATIO_PREFIX) for name in names),
-                         degree=int(record.get("degree", 2)))
-        correction.model_ = model
-        correction.corrected_ = correction.targets
-        correction.floors_ = {name: float(value)
-                              for name, value in record.get("floors", {}).items()}
-        correction.card_ = model.card_
-        return correction

@@ -6,6 +6,8 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +26,7 @@ from planner.risk import curve_risk, vehicle_queries
 from planner.service import create_app
 from surrogates import PolynomialSurrogate, save
 from surrogates.fidelity import CORRECTED_TARGETS, FidelityCorrection
+from surrogates.fidelity_ratio import FidelityRatio
 from surrogates.tiers import paired_tiers, tier_agreement
 from tests.conftest import EXAMPLE_NETWORK
 
@@ -138,7 +141,7 @@ def test_the_fitted_correction_recovers_the_ratio_and_reports_held_out_figures(
     provenance = card["training"]["provenance"]
     assert provenance["dynamic"]["tier"] == "dynamic-curve"
     assert set(provenance["magicwear.fidelity"]["floors"]) == set(CORRECTED_TARGETS)
-    correction = FidelityCorrection.load(out)
+    correction = FidelityRatio.load(out)
     low = pair[2].head(60)
     low = low[low["converged"] & (low["tgamma_N"] > 2.0 * correction.floors_["tgamma_N"])]
     factor = correction.factor(low)
@@ -155,7 +158,7 @@ def test_a_saved_correction_answers_as_the_fitted_one(tmp_path):
     high = low.mul(known_ratio(X), axis=0)
     fitted = FidelityCorrection(targets=("tgamma_N",)).fit(X, high, low)
     fitted.save(tmp_path / "c")
-    loaded = FidelityCorrection.load(tmp_path / "c")
+    loaded = FidelityRatio.load(tmp_path / "c")
     assert loaded.corrected_ == ("tgamma_N",)
     assert loaded.floors_ == fitted.floors_
     query = X.head(9)
@@ -167,7 +170,7 @@ def test_a_surrogate_that_is_no_correction_is_refused(tmp_path):
     y = pd.DataFrame({"tgamma_N": 1e5 / X["radius_m"]})
     save(PolynomialSurrogate(degree=1).fit(X, y), tmp_path / "plain")
     with pytest.raises(ValueError, match="not a fidelity correction"):
-        FidelityCorrection.load(tmp_path / "plain")
+        FidelityRatio.load(tmp_path / "plain")
     status, text = run_cli("risk", "--network", str(EXAMPLE_NETWORK), "--top", "3",
                            "--fidelity-correction", str(tmp_path / "plain"))
     assert status == 2 and "not a fidelity correction" in text
@@ -193,7 +196,7 @@ class _Constant:
 
 def test_the_corrected_model_scales_mean_and_spread_and_flags_queries_outside(
         correction_folder, pair):
-    correction = FidelityCorrection.load(correction_folder[0])
+    correction = FidelityRatio.load(correction_folder[0])
     queries = pair[2].head(4).copy()
     queries.loc[queries.index[3], "radius_m"] = 1e5          # far outside the design
     corrected = CorrectedModel(_Constant(), correction, source="test")
@@ -212,7 +215,7 @@ def test_the_corrected_model_scales_mean_and_spread_and_flags_queries_outside(
 
 
 def test_the_simulator_check_applies_the_same_correction(correction_folder):
-    correction = FidelityCorrection.load(correction_folder[0])
+    correction = FidelityRatio.load(correction_folder[0])
     wrapped = simulator_like(CorrectedModel(load_model(), correction))
     assert isinstance(wrapped, CorrectedModel) and wrapped.correction is correction
     assert isinstance(wrapped.model, SimulatorModel)
@@ -225,7 +228,7 @@ def test_risk_and_plan_apply_the_correction(correction_folder, model, network, t
     queries = vehicle_queries(network)
     plain = model.predict_frame(queries)
     corrected = load_model(correction=folder).predict_frame(queries)
-    factor = FidelityCorrection.load(folder).factor(queries)
+    factor = FidelityRatio.load(folder).factor(queries)
     for name in ("crack_growth_mm_per_MGT", "low_natural_wear_mm_per_MGT", "di_per_axle"):
         np.testing.assert_allclose(corrected[name], plain[name] * factor[name])
     status, text = run_cli("risk", "--network", str(EXAMPLE_NETWORK), "--json",
@@ -313,3 +316,17 @@ def test_the_service_answers_with_the_correction_as_curve_risk_does(network):
                  "natural_wear_mm_per_MGT", "tgamma_N"):
         assert answer[name] == pytest.approx(expected[name], rel=1e-9), name
     assert card["fidelity_correction"]["source"] == "shipped"
+
+
+def test_a_corrected_model_answers_without_scikit_learn_or_torch():
+    """The planner's start-up with ``--fidelity-correction``: the ratio loads as the
+    prediction-only polynomial (``surrogates.fidelity_ratio``)."""
+    script = ("import sys; from planner.models import load_model; "
+              "from planner.network import load_network; from planner.risk import curve_risk; "
+              f"curve_risk(load_network({str(EXAMPLE_NETWORK)!r})[0], "
+              "load_model(correction='shipped')); "
+              "print(sorted(n for n in ('torch', 'optuna', 'matplotlib', 'sklearn') "
+              "if n in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         check=True, cwd=ROOT)
+    assert out.stdout.strip() == "[]"
