@@ -7,8 +7,9 @@ class's contact scatter, run-in rails, what the surrogates learn) and the
 time-domain tier through each scenario's test track
 (``magicwear doe run --tier dynamic-curve``: the circular curve's damage).
 Then ``magicwear fidelity`` pairs them, fits a
-:class:`surrogates.fidelity.FidelityCorrection` (a second-order polynomial
-of each target's log ratio) on the scenarios converged in both but the
+:class:`surrogates.fidelity.FidelityCorrection` (by default a small network
+ensemble of each target's log ratio; ``--kind polynomial`` a quadratic) on
+the scenarios converged in both but the
 design's last ``--held-out`` share, and prints for each target, on those
 held-out scenarios, the R² of the dynamic tier's log values (floored as
 the correction floors them) predicted by the quasi-static tier's, and by
@@ -59,6 +60,8 @@ def main() -> None:
     parser.add_argument("--held-out", type=float, default=0.2,
                         help="share of the paired scenarios held out (default 0.2)")
     parser.add_argument("--seed", type=int, default=21)
+    parser.add_argument("--kind", choices=("neural", "polynomial"), default="neural",
+                        help="model of the log ratios (default neural)")
     parser.add_argument("--reseed", type=int, default=100,
                         help="paired scenarios run again on other irregularities (default 100)")
     parser.add_argument("--workers", type=int, default=2)
@@ -84,7 +87,7 @@ def report(args, folder: Path) -> None:
     with tempfile.TemporaryDirectory() as out:
         status = magicwear(["fidelity", "--quasi-static", str(paths["quasi_static"]),
                             "--dynamic", str(paths["dynamic_curve"]),
-                            "--held-out", str(args.held_out),
+                            "--held-out", str(args.held_out), "--kind", args.kind,
                             "--out", str(Path(out) / "correction")])
         if status:
             raise SystemExit(status)
@@ -103,8 +106,6 @@ def run_to_run(args, pairs, correction) -> None:
     again["scenario_id"] -= RESEED_OFFSET
     again = again[again["converged"]].set_index("scenario_id")
     first = pairs.dynamic.loc[again.index]
-    spread = {output["name"].removeprefix("log_ratio_"): output["residual_std"]
-              for output in correction.card_["outputs"]}
     print(f"{len(again)} of {len(frame)} scenarios run again on other irregularities "
           "(converged); standard deviation of the log values:")
     print(f"  {'target':30s} {'one run to another':>19s} {'correction residual':>20s}")
@@ -113,7 +114,7 @@ def run_to_run(args, pairs, correction) -> None:
         difference = (np.log(np.maximum(first[name].to_numpy(float), floor))
                       - np.log(np.maximum(again[name].to_numpy(float), floor)))
         print(f"  {name:30s} {np.std(difference, ddof=1) / np.sqrt(2.0):19.2f} "
-              f"{spread[name]:20.2f}")
+              f"{correction.residual_log_std_[name]:20.2f}")
 
 
 if __name__ == "__main__":

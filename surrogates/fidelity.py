@@ -5,16 +5,18 @@ time-domain tier (:mod:`highfi.dynamics`) costs a hundred times more per
 scenario, so a few hundred of its runs (``magicwear doe run --tier
 dynamic-curve``) can only correct them.  :class:`FidelityCorrection` fits
 the logarithm of the ratio of the two tiers' results, per target, with a
-second-order polynomial response surface of the scenario's inputs
-(:class:`surrogates.PolynomialSurrogate`, ridge-regularised with
-cross-validated penalties) and multiplies a quasi-static result (the
-simulator's or a surrogate's prediction) by the fitted ratio.
+small network ensemble of the scenario's inputs
+(:class:`surrogates.NeuralSurrogate`, :data:`NEURAL_RATIO`) or a
+second-order polynomial response surface (:class:`surrogates.PolynomialSurrogate`,
+ridge-regularised with cross-validated penalties), measures each log
+ratio's out-of-fold residual spread, and multiplies a quasi-static result
+(the simulator's or a surrogate's prediction) by the fitted ratio.
 
 Both tiers' values are floored before the ratio is taken (the 5th
 percentile of the positive training values of each target and tier), so
 that rates of zero (no crack growth) give finite logarithms.
 :meth:`~FidelityCorrection.save` keeps a fitted correction as a surrogate
-folder of the ratio polynomial (``magicwear fidelity`` writes one), which
+folder of the ratio model (``magicwear fidelity`` writes one), which
 :meth:`surrogates.fidelity_ratio.FidelityRatio.load` reads back without
 scikit-learn; both answer as :class:`~surrogates.fidelity_ratio.FidelityRatio`
 does (the factor, its spread and the domain test that
@@ -47,7 +49,8 @@ from sklearn.base import BaseEstimator
 from surrogates.fidelity_ratio import RATIO_PREFIX, FidelityRatio
 from surrogates.polynomial import PolynomialSurrogate
 
-__all__ = ["FidelityCorrection", "CORRECTED_TARGETS", "FLOOR_QUANTILE"]
+__all__ = ["FidelityCorrection", "CORRECTED_TARGETS", "FLOOR_QUANTILE", "KINDS",
+           "NEURAL_RATIO", "RESIDUAL_FOLDS"]
 
 #: Targets corrected by default: the rates and per-passage results the planner
 #: reads (the damage index with the T-gamma it follows from).
@@ -57,6 +60,14 @@ CORRECTED_TARGETS = ("tgamma_N", "di_per_axle", "wear_area_mm2", "natural_wear_m
                      "low_crack_growth_mm_per_MGT")
 #: Quantile of a target's positive training values that floors it before the logarithm.
 FLOOR_QUANTILE = 0.05
+#: The ratio models :class:`FidelityCorrection` fits.
+KINDS = ("neural", "polynomial")
+#: The neural ratio's recipe (:class:`surrogates.NeuralSurrogate` parameters): small
+#: and strongly regularised for a few hundred scenarios.
+NEURAL_RATIO = {"hidden": (32, 32), "ensemble": 5, "epochs": 1500, "patience": 100,
+                "weight_decay": 1e-2}
+#: Folds of the cross-validation that measures a neural ratio's residual spread.
+RESIDUAL_FOLDS = 5
 
 
 class FidelityCorrection(FidelityRatio, BaseEstimator):
@@ -66,22 +77,58 @@ class FidelityCorrection(FidelityRatio, BaseEstimator):
     ----------
     targets : sequence of str
         Result names corrected (:data:`CORRECTED_TARGETS`).
+    kind : {"neural", "polynomial"}
+        The model of the log ratios: a small network ensemble
+        (:data:`NEURAL_RATIO`) or a ridge-regularised polynomial of ``degree``.
     degree : int
         Degree of the polynomial of the log ratio.
+    network : dict, optional
+        :class:`surrogates.NeuralSurrogate` parameters replacing
+        :data:`NEURAL_RATIO`'s.
+    seed : int
+        Seed of the network's initialisation and of the cross-validation folds.
 
     Attributes
     ----------
     floors_ : dict
         Target -> the floor of its values [its unit].
-    model_ : PolynomialSurrogate
+    model_ : PolynomialSurrogate or NeuralSurrogate
         The fit of the log ratios (targets ``log_ratio_<name>``).
+    residual_log_std_ : dict
+        Target -> the out-of-fold residual standard deviation of its log ratio.
     corrected_ : tuple of str
         The corrected targets, in the order of ``model_``'s.
     """
 
-    def __init__(self, targets=CORRECTED_TARGETS, degree=2):
+    def __init__(self, targets=CORRECTED_TARGETS, kind="polynomial", degree=2, network=None,
+                 seed=0):
         self.targets = targets
+        self.kind = kind
         self.degree = degree
+        self.network = network
+        self.seed = seed
+
+    def _ratio_model(self):
+        if self.kind == "polynomial":
+            return PolynomialSurrogate(degree=self.degree, transforms="identity")
+        from surrogates.neural import NeuralSurrogate
+
+        return NeuralSurrogate(**{**NEURAL_RATIO, **(self.network or {})},
+                               transforms="identity", seed=self.seed)
+
+    def _residual_spread(self, X: pd.DataFrame, ratios: pd.DataFrame) -> np.ndarray:
+        """Each log ratio's out-of-fold residual standard deviation: the polynomial's
+        cross-validated one, or a neural ratio's over :data:`RESIDUAL_FOLDS` folds."""
+        if self.kind == "polynomial":
+            return np.asarray(self.model_.residual_std_, float)
+        folds = np.random.default_rng(self.seed).permutation(len(X)) % RESIDUAL_FOLDS
+        residuals = np.empty(ratios.shape)
+        for fold in range(RESIDUAL_FOLDS):
+            held = folds == fold
+            model = self._ratio_model().fit(X[~held], ratios[~held])
+            predicted = np.asarray(model.predict(X[held]), float).reshape(int(held.sum()), -1)
+            residuals[held] = ratios[held].to_numpy() - predicted
+        return np.std(residuals, axis=0, ddof=1)
 
     def _log_ratio(self, high: pd.DataFrame, low: pd.DataFrame) -> pd.DataFrame:
         return pd.DataFrame({f"{RATIO_PREFIX}{name}": np.log(np.maximum(high[name], floor))
@@ -104,6 +151,9 @@ class FidelityCorrection(FidelityRatio, BaseEstimator):
             raise ValueError(f"FidelityCorrection: results lack {', '.join(missing)}")
         if not len(X) == len(y_high) == len(y_low):
             raise ValueError("FidelityCorrection: X, y_high and y_low need the same rows")
+        if self.kind not in KINDS:
+            raise ValueError(f"FidelityCorrection: kind must be one of {', '.join(KINDS)}, "
+                             f"got {self.kind!r}")
         self.floors_ = {}
         for name in self.targets:
             values = np.concatenate([y_high[name].to_numpy(float), y_low[name].to_numpy(float)])
@@ -112,9 +162,10 @@ class FidelityCorrection(FidelityRatio, BaseEstimator):
                 raise ValueError(f"FidelityCorrection: {name} is never positive")
             self.floors_[name] = float(np.quantile(positive, FLOOR_QUANTILE))
         ratios = self._log_ratio(y_high.reset_index(drop=True), y_low.reset_index(drop=True))
-        self.model_ = PolynomialSurrogate(degree=self.degree, transforms="identity").fit(
-            X.reset_index(drop=True), ratios)
+        X = X.reset_index(drop=True)
+        self.model_ = self._ratio_model().fit(X, ratios)
         self.corrected_ = tuple(self.floors_)
+        self.residual_log_std_ = dict(zip(self.corrected_, self._residual_spread(X, ratios)))
         return self
 
     def save(self, directory, *, metrics: dict | None = None,
@@ -122,9 +173,10 @@ class FidelityCorrection(FidelityRatio, BaseEstimator):
         """Write the fitted correction to ``directory`` (absent or empty).
 
         The folder is a surrogate artifact (:func:`surrogates.save`) of the
-        ratio polynomial, whose targets ``log_ratio_<name>`` name what it
-        corrects; the floors and degree go into its card's provenance
-        (``magicwear.fidelity``) beside ``provenance``.
+        ratio model, whose targets ``log_ratio_<name>`` name what it
+        corrects; the floors, the kind and degree and the residual spreads go
+        into its card's provenance (``magicwear.fidelity``) beside
+        ``provenance``.
 
         Parameters
         ----------
@@ -136,7 +188,9 @@ class FidelityCorrection(FidelityRatio, BaseEstimator):
         """
         from surrogates.store import save
 
-        record = {"magicwear.fidelity": {"floors": self.floors_, "degree": self.degree,
-                                         "floor_quantile": FLOOR_QUANTILE}}
+        record = {"magicwear.fidelity": {"floors": self.floors_, "kind": self.kind,
+                                         "degree": self.degree,
+                                         "floor_quantile": FLOOR_QUANTILE,
+                                         "residual_log_std": self.residual_log_std_}}
         record.update(provenance or {})
         return save(self.model_, directory, metrics=metrics, provenance=record)

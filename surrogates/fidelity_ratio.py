@@ -1,14 +1,15 @@
 """A fitted multi-fidelity ratio, answered without scikit-learn.
 
 :class:`FidelityRatio` holds what a fitted correction answers with: the
-ratio polynomial of the time-domain tier's results over the quasi-static
-tier's (targets ``log_ratio_<name>``, :data:`RATIO_PREFIX`), the corrected
-targets and the floors the ratio was fitted with.  It gives the factor, its
+ratio model of the time-domain tier's results over the quasi-static
+tier's (targets ``log_ratio_<name>``, :data:`RATIO_PREFIX`; a polynomial
+or a network ensemble), the corrected targets, the floors the ratio was
+fitted with and each log ratio's out-of-fold residual spread.  It gives the factor, its
 spread and the domain test (:meth:`FidelityRatio.answers`), and scales a
 quasi-static result (:meth:`FidelityRatio.predict`).
 :meth:`FidelityRatio.load` reads a folder written by
 :meth:`surrogates.fidelity.FidelityCorrection.save` (``magicwear fidelity``)
-with the prediction-only polynomial (``surrogates.load(...,
+with the prediction-only model (``surrogates.load(...,
 estimator=False)``), so that a planner applying a correction imports
 neither scikit-learn nor torch; :class:`surrogates.fidelity.FidelityCorrection`,
 the estimator that fits one, answers the same way.
@@ -38,14 +39,16 @@ class FidelityRatio:
 
     Attributes
     ----------
-    model_ : fitted polynomial surrogate or its prediction-only model
+    model_ : fitted surrogate or its prediction-only model
         The fit of the log ratios (targets ``log_ratio_<name>``).
     corrected_ : tuple of str
         The corrected targets, in the order of ``model_``'s.
     floors_ : dict
         Target -> the floor of its values before the logarithm [its unit].
+    residual_log_std_ : dict
+        Target -> the out-of-fold residual standard deviation of its log ratio.
     card_ : dict
-        The ratio polynomial's card (a loaded ratio only).
+        The ratio model's card (a loaded ratio only).
     """
 
     def factor(self, X: pd.DataFrame) -> pd.DataFrame:
@@ -66,9 +69,9 @@ class FidelityRatio:
         Returns
         -------
         dict of str to ndarray
-            ``<name>`` (the factor) and ``<name>_log_std`` (the ratio
-            polynomial's cross-validated residual standard deviation of the log
-            ratio) for every corrected target; ``in_domain`` (bool: the query
+            ``<name>`` (the factor) and ``<name>_log_std`` (the out-of-fold
+            residual standard deviation of the fitted log ratio, the same for
+            every query) for every corrected target; ``in_domain`` (bool: the query
             lies among the scenarios the ratio was fitted on) and
             ``domain_note`` (why not, "" where it does).
         """
@@ -76,7 +79,7 @@ class FidelityRatio:
         out = {}
         for name in self.corrected_:
             out[name] = np.exp(columns[f"{RATIO_PREFIX}{name}"])
-            out[f"{name}_log_std"] = np.asarray(columns[f"{RATIO_PREFIX}{name}_std"], float)
+            out[f"{name}_log_std"] = np.full(out[name].shape, self.residual_log_std_[name])
         out["in_domain"] = np.asarray(columns["in_domain"], bool)
         out["domain_note"] = np.asarray(columns["domain_note"], object)
         return out
@@ -111,5 +114,11 @@ class FidelityRatio:
         ratio.model_ = model
         ratio.corrected_ = tuple(name.removeprefix(RATIO_PREFIX) for name in names)
         ratio.floors_ = {name: float(value) for name, value in record.get("floors", {}).items()}
+        spreads = record.get("residual_log_std", {})
+        missing = [name for name in ratio.corrected_ if name not in spreads]
+        if missing:
+            raise ValueError(f"{directory}: not a fidelity correction of this version (its card "
+                             f"holds no residual spread of {', '.join(missing)})")
+        ratio.residual_log_std_ = {name: float(spreads[name]) for name in ratio.corrected_}
         ratio.card_ = model.card_
         return ratio

@@ -77,7 +77,8 @@ def correction_folder(pair, tmp_path_factory):
     folder = pair[0]
     out = tmp_path_factory.mktemp("correction") / "fidelity"
     status, text = run_cli("fidelity", "--quasi-static", str(folder / "quasi_static.parquet"),
-                           "--dynamic", str(folder / "dynamic.parquet"), "--out", str(out))
+                           "--dynamic", str(folder / "dynamic.parquet"), "--kind", "polynomial",
+                           "--out", str(out))
     assert status == 0, text
     return out, text
 
@@ -126,7 +127,7 @@ def test_the_fitted_correction_recovers_the_ratio_and_reports_held_out_figures(
     paired = int(pair[2]["converged"].sum()) - 1             # one run hunted
     held = round(0.2 * paired)
     assert f"{ROWS} scenarios, {paired} converged in both tiers (dynamic-curve); " \
-           f"fitted on {paired - held}, held out {held}" in text
+           f"polynomial ratio fitted on {paired - held}, held out {held}" in text
     card = json.loads((out / "model.json").read_text())
     held_out = card["metrics"]["held_out"]
     assert (held_out["fitted"], held_out["held_out"]) == (paired - held, held)
@@ -163,6 +164,29 @@ def test_a_saved_correction_answers_as_the_fitted_one(tmp_path):
     assert loaded.floors_ == fitted.floors_
     query = X.head(9)
     np.testing.assert_array_equal(loaded.factor(query), fitted.factor(query))
+
+
+def test_a_neural_ratio_is_saved_with_its_out_of_fold_spread_and_answers_as_fitted(tmp_path):
+    rng = np.random.default_rng(11)
+    X = pd.DataFrame({"radius_m": rng.uniform(300, 3000, 120),
+                      "vehicle": rng.choice(["passenger", "freight"], 120)})
+    low = pd.DataFrame({"tgamma_N": rng.uniform(10, 200, 120)})
+    high = low.mul(known_ratio(X) * np.exp(rng.normal(0.0, 0.1, 120)), axis=0)
+    fitted = FidelityCorrection(targets=("tgamma_N",), kind="neural",
+                                network={"hidden": (8,), "ensemble": 2, "epochs": 400,
+                                         "patience": 40}).fit(X, high, low)
+    # The out-of-fold residual spread of the log ratio: at least the 0.1 of noise added.
+    assert 0.08 < fitted.residual_log_std_["tgamma_N"] < 0.3
+    fitted.save(tmp_path / "nn")
+    loaded = FidelityRatio.load(tmp_path / "nn")
+    assert loaded.card_["kind"] == "neural"
+    assert loaded.residual_log_std_ == pytest.approx(fitted.residual_log_std_)
+    query = X.head(7)
+    np.testing.assert_allclose(loaded.factor(query), fitted.factor(query), rtol=1e-5)
+    spread = loaded.answers(query)["tgamma_N_log_std"]
+    assert np.all(spread == loaded.residual_log_std_["tgamma_N"])
+    with pytest.raises(ValueError, match="kind must be one of neural, polynomial"):
+        FidelityCorrection(targets=("tgamma_N",), kind="spline").fit(X, high, low)
 
 
 def test_a_surrogate_that_is_no_correction_is_refused(tmp_path):
