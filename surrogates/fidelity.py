@@ -77,9 +77,11 @@ class FidelityCorrection(FidelityRatio, BaseEstimator):
     ----------
     targets : sequence of str
         Result names corrected (:data:`CORRECTED_TARGETS`).
-    kind : {"neural", "polynomial"}
-        The model of the log ratios: a small network ensemble
-        (:data:`NEURAL_RATIO`) or a ridge-regularised polynomial of ``degree``.
+    kind : {"polynomial", "neural"}
+        The model of the log ratios: a ridge-regularised polynomial of
+        ``degree`` (seconds to fit), or a small network ensemble
+        (:data:`NEURAL_RATIO`), which ``magicwear fidelity`` fits by default
+        (it predicts the time-domain tier better, README).
     degree : int
         Degree of the polynomial of the log ratio.
     network : dict, optional
