@@ -46,7 +46,7 @@ import pandas as pd
 from highfi.doe import run as run_doe
 from highfi.dynamics.fidelity import curve_batch
 from planner.cli import main as magicwear
-from surrogates.fidelity_ratio import FidelityRatio
+from surrogates.fidelity_ratio import KINDS, FidelityRatio, floored_log
 from surrogates.tiers import paired_tiers
 
 SPEC = Path(__file__).resolve().parents[1] / "datasets" / "default_space.toml"
@@ -60,7 +60,7 @@ def main() -> None:
     parser.add_argument("--held-out", type=float, default=0.2,
                         help="share of the paired scenarios held out (default 0.2)")
     parser.add_argument("--seed", type=int, default=21)
-    parser.add_argument("--kind", choices=("neural", "polynomial"), default="neural",
+    parser.add_argument("--kind", choices=KINDS, default="neural",
                         help="model of the log ratios (default neural)")
     parser.add_argument("--reseed", type=int, default=100,
                         help="paired scenarios run again on other irregularities (default 100)")
@@ -111,8 +111,7 @@ def run_to_run(args, pairs, correction) -> None:
     print(f"  {'target':30s} {'one run to another':>19s} {'correction residual':>20s}")
     for name in correction.corrected_:
         floor = correction.floors_[name]
-        difference = (np.log(np.maximum(first[name].to_numpy(float), floor))
-                      - np.log(np.maximum(again[name].to_numpy(float), floor)))
+        difference = floored_log(first[name], floor) - floored_log(again[name], floor)
         print(f"  {name:30s} {np.std(difference, ddof=1) / np.sqrt(2.0):19.2f} "
               f"{correction.residual_log_std_[name]:20.2f}")
 

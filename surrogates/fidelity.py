@@ -46,11 +46,11 @@ import numpy as np
 import pandas as pd
 from sklearn.base import BaseEstimator
 
-from surrogates.fidelity_ratio import RATIO_PREFIX, FidelityRatio
+from surrogates.fidelity_ratio import KINDS, RATIO_PREFIX, FidelityRatio, floored_log
 from surrogates.polynomial import PolynomialSurrogate
 
-__all__ = ["FidelityCorrection", "CORRECTED_TARGETS", "FLOOR_QUANTILE", "KINDS",
-           "NEURAL_RATIO", "RESIDUAL_FOLDS"]
+__all__ = ["FidelityCorrection", "CORRECTED_TARGETS", "FLOOR_QUANTILE", "NEURAL_RATIO",
+           "RESIDUAL_FOLDS"]
 
 #: Targets corrected by default: the rates and per-passage results the planner
 #: reads (the damage index with the T-gamma it follows from).
@@ -60,8 +60,6 @@ CORRECTED_TARGETS = ("tgamma_N", "di_per_axle", "wear_area_mm2", "natural_wear_m
                      "low_crack_growth_mm_per_MGT")
 #: Quantile of a target's positive training values that floors it before the logarithm.
 FLOOR_QUANTILE = 0.05
-#: The ratio models :class:`FidelityCorrection` fits.
-KINDS = ("neural", "polynomial")
 #: The neural ratio's recipe (:class:`surrogates.NeuralSurrogate` parameters): small
 #: and strongly regularised for a few hundred scenarios.
 NEURAL_RATIO = {"hidden": (32, 32), "ensemble": 5, "epochs": 1500, "patience": 100,
@@ -133,8 +131,8 @@ class FidelityCorrection(FidelityRatio, BaseEstimator):
         return np.std(residuals, axis=0, ddof=1)
 
     def _log_ratio(self, high: pd.DataFrame, low: pd.DataFrame) -> pd.DataFrame:
-        return pd.DataFrame({f"{RATIO_PREFIX}{name}": np.log(np.maximum(high[name], floor))
-                             - np.log(np.maximum(low[name], floor))
+        return pd.DataFrame({f"{RATIO_PREFIX}{name}": floored_log(high[name], floor)
+                             - floored_log(low[name], floor)
                              for name, floor in self.floors_.items()})
 
     def fit(self, X: pd.DataFrame, y_high: pd.DataFrame, y_low: pd.DataFrame):

@@ -28,10 +28,17 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-__all__ = ["FidelityRatio", "RATIO_PREFIX"]
+__all__ = ["FidelityRatio", "RATIO_PREFIX", "KINDS", "floored_log"]
 
 #: Prefix of the fitted log ratio's name: target ``log_ratio_<name>`` corrects ``<name>``.
 RATIO_PREFIX = "log_ratio_"
+#: The ratio models a correction holds (``magicwear fidelity --kind``).
+KINDS = ("neural", "polynomial")
+
+
+def floored_log(values, floor: float) -> np.ndarray:
+    """``log(max(values, floor))``: a target's values on the scale its ratio is fitted on."""
+    return np.log(np.maximum(np.asarray(values, dtype=float), floor))
 
 
 class FidelityRatio:

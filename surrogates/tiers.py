@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 
 from surrogates.data import read_dataset
+from surrogates.fidelity_ratio import floored_log
 
 __all__ = ["PairedTiers", "paired_tiers", "tier_agreement", "QUASI_STATIC_TIER"]
 
@@ -128,8 +129,7 @@ def tier_agreement(truth, estimate, floor: float) -> dict:
         ``r2_log`` (1 is exact; negative is worse than the truth's mean),
         ``median_ratio`` (truth over estimate) and ``n``.
     """
-    truth = np.log(np.maximum(np.asarray(truth, float), floor))
-    estimate = np.log(np.maximum(np.asarray(estimate, float), floor))
+    truth, estimate = floored_log(truth, floor), floored_log(estimate, floor)
     spread = np.sum((truth - truth.mean()) ** 2)
     r2 = 1.0 - np.sum((truth - estimate) ** 2) / spread if spread > 0 else float("nan")
     return {"r2_log": float(r2), "median_ratio": float(np.exp(np.median(truth - estimate))),

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from surrogates.fidelity_ratio import KINDS
+
 #: Share of the paired scenarios held out of the fit by default.
 HELD_OUT_SHARE = 0.2
 
@@ -24,7 +26,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--held-out", type=float, default=HELD_OUT_SHARE, metavar="SHARE",
                         help="share of the paired scenarios (the design's last ones) held out "
                              f"of the fit to test it, in [0, 0.5] (default {HELD_OUT_SHARE})")
-    parser.add_argument("--kind", choices=("neural", "polynomial"), default="neural",
+    parser.add_argument("--kind", choices=KINDS, default="neural",
                         help="model of the log ratios: a small network ensemble (default) or "
                              "a ridge-regularised quadratic")
     parser.add_argument("--seed", type=int, default=0,
