@@ -143,7 +143,8 @@ def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = Non
            max_step_depth_mm: float = MAX_STEP_DEPTH_MM, smoothing_mm: float = SMOOTHING_MM,
            max_steps: int = 50, on_step=None,
            smoothing_kernel: str = SMOOTHING_KERNEL,
-           wheel_mix: dict[str, float] | None = None) -> Evolution:
+           wheel_mix: dict[str, float] | None = None,
+           stop_depth_mm: float | None = None) -> Evolution:
     """Wear the scenario's rails under ``mgt`` of its own traffic, step by step.
 
     Parameters
@@ -176,6 +177,10 @@ def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = Non
     wheel_mix : dict, optional
         Wheel state -> share of the axles, replacing the preset's mix, as for
         :func:`highfi.simulate`.
+    stop_depth_mm : float, optional
+        Stop before ``mgt`` where the deepest accumulated wear of either rail
+        reaches this depth [mm] (the last step shortened to end on it; a
+        run-in's end, :mod:`highfi.run_in`).
 
     Returns
     -------
@@ -195,6 +200,9 @@ def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = Non
     [0.39, 0.82, 1.0]
     """
     _check(scenario, mgt, max_step_depth_mm, max_steps, smoothing_kernel)
+    if stop_depth_mm is not None and not (isinstance(stop_depth_mm, (int, float))
+                                          and stop_depth_mm > 0.0):
+        raise ValueError(f"evolve: stop_depth_mm must be > 0 mm, got {stop_depth_mm!r}")
     params = params or DamageParameters()
     assumptions = assumptions or ModelAssumptions()
     base = prepared_rail(scenario.rail_profile)
@@ -214,6 +222,18 @@ def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = Non
         step = min(max(step, mgt / max_steps), mgt - done)
         if mgt - done - step < 0.1 * step:
             step = mgt - done  # no sliver of a last step
+        depths = {rail: smoothed_wear_depth(RAIL_GRID_MM, rates[rail] * step, smoothing_mm,
+                                            smoothing_kernel) for rail in ("high", "low")}
+        stopping = False
+        if stop_depth_mm is not None:
+            before = max(float(removed[rail].max()) for rail in depths)
+            after = max(float((removed[rail] + depths[rail]).max()) for rail in depths)
+            if after >= stop_depth_mm > before:
+                # The depths are linear in the step: shorten it to end on the depth.
+                share = (stop_depth_mm - before) / (after - before)
+                step *= share
+                depths = {rail: depth * share for rail, depth in depths.items()}
+                stopping = True
         if deepest * step > MAX_WEAR_PER_STEP_MM:
             partial = Evolution(steps=pd.DataFrame.from_records(rows), profiles=profiles,
                                 wear_depth_mm=removed) if rows else None
@@ -224,8 +244,7 @@ def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = Non
             for name in RATE_COLUMNS:
                 row[prefix + name] = result.values[prefix + name]
             row[prefix + "wear_depth_rate_max_mm_per_MGT"] = float(rates[rail].max())
-            depth = smoothed_wear_depth(RAIL_GRID_MM, rates[rail] * step, smoothing_mm,
-                                        smoothing_kernel)
+            depth = depths[rail]
             removed[rail] += depth
             worn[rail] = remove_wear(profile, RAIL_GRID_MM, depth) if depth.max() > 0.0 \
                 else profile
@@ -238,5 +257,7 @@ def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = Non
         rows.append(row)
         if on_step is not None:
             on_step(row)
+        if stopping:
+            break
     return Evolution(steps=pd.DataFrame.from_records(rows), profiles=profiles,
                      wear_depth_mm=removed)

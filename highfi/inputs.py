@@ -199,9 +199,9 @@ INPUTS: dict[str, Input] = {spec.name: spec for spec in (
                  "standard deviation of the lateral offset between wheelset and rail "
                  "(contact scatter); 0 runs every axle on its quasi-static position",
                  optional=True),
-    NumericInput("run_in_mgt", "MGT", 0.0, 50.0, True, False, 1.0,
-                 "traffic that runs the rails in where rail_state is run_in (the table's 1 MGT) or "
-                 "run_in_own",
+    NumericInput("run_in_mgt", "MGT", 0.0, 50.0, True, False, 5.0,
+                 "traffic that runs the rails in where rail_state is run_in (the table's 5 MGT) or "
+                 "run_in_own; a run-in ends sooner where 0.3 mm is worn at the deepest",
                  doe=False, optional=True),
     CategoricalInput("vehicle", tuple(PRESETS), "passenger",
                      "vehicle preset (highfi.vehicle)"),

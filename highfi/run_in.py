@@ -9,12 +9,26 @@ engineer measures on rails in service, and the ones the field envelope of
 ``shared/docs/realism.md`` holds, are the settled ones.
 :func:`run_in_rails` gives that state: the high and the low rail after
 ``scenario.run_in_mgt`` of the scenario's own traffic (its vehicle, wheel
-population, contact scatter, friction and lubrication), worn step by step
-from the new rail by :func:`highfi.evolve` with its default smoothing and
-steps of at most :data:`RUN_IN_STEP_DEPTH_MM`.  The default rail state,
+population, contact scatter, friction and lubrication), or sooner where the
+deepest wear of either rail reaches :data:`RUN_IN_DEPTH_MM`, worn step by
+step from the new rail by :func:`highfi.evolve` with its default smoothing
+and steps of at most :data:`RUN_IN_STEP_DEPTH_MM`.  The default rail state,
 ``run_in``, takes the run-in of the vehicle preset's reference traffic from
 the shipped table instead (:mod:`highfi.run_in_table`): milliseconds
 instead of tens of seconds, at the price of the scenario's own conditions.
+
+Length
+------
+A ground rail settles once it has lost the material between its new head
+and the shape its wheels' running bands wear it to: a depth, which a sharp
+curve wears off within an MGT and a wide one not within a grinding cycle.
+The default traffic, 5 MGT, is half the shortest preventive grinding cycle
+on curves (10-30 MGT), so a rail in service between grindings is near it;
+:data:`RUN_IN_DEPTH_MM`, 0.3 mm, two to three preventive grinding passes of
+0.1-0.2 mm, ends the run-in of the curves of about R 550 m and sharper
+before it, short of the worn gauge faces that the single-valued profile
+cannot follow (5 MGT takes 0.4-4.3 mm off the reference traffic's rails in
+R 150-400 m).  Both are this project's choices, not fitted values.
 
 Step depth
 ----------
@@ -70,7 +84,7 @@ from highfi.profiles import Profile
 from highfi.scenario import Scenario
 
 __all__ = ["run_in_rails", "run_in_key", "cache_folder", "MEMORY_ENTRIES", "RUN_IN_MAX_STEPS",
-           "RUN_IN_STEP_DEPTH_MM", "CACHE_ENV"]
+           "RUN_IN_STEP_DEPTH_MM", "RUN_IN_DEPTH_MM", "CACHE_ENV"]
 
 #: Environment variable naming the cache folder (``run_in`` is made inside it).
 CACHE_ENV = "MAGICWEAR_CACHE_DIR"
@@ -82,6 +96,9 @@ RUN_IN_MAX_STEPS = 100
 #: ``max_step_depth_mm``; the module notes say why it is finer than the
 #: evolution's default).
 RUN_IN_STEP_DEPTH_MM = 0.025
+#: Deepest wear at which a run-in ends before its traffic [mm]
+#: (:func:`highfi.evolve`'s ``stop_depth_mm``; the module notes say why).
+RUN_IN_DEPTH_MM = 0.3
 _PACKAGE = Path(__file__).resolve().parent
 _memory: dict[str, tuple[Profile, Profile]] = {}
 
@@ -113,7 +130,7 @@ def run_in_key(scenario: Scenario, params: DamageParameters, assumptions: ModelA
     condition = {"scenario": inputs, "params": asdict(params), "assumptions": asdict(assumptions),
                  "wheel_mix": mix,
                  "evolution": [RUN_IN_STEP_DEPTH_MM, SMOOTHING_MM, SMOOTHING_KERNEL,
-                               RUN_IN_MAX_STEPS],
+                               RUN_IN_MAX_STEPS, RUN_IN_DEPTH_MM],
                  "source": _source_digest()}
     text = json.dumps(condition, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode()).hexdigest()
@@ -233,7 +250,7 @@ def run_in_rails(scenario: Scenario, params: DamageParameters | None = None,
     try:
         run = evolve(replace(scenario, rail_state="new"), scenario.run_in_mgt, params, assumptions,
                      max_step_depth_mm=RUN_IN_STEP_DEPTH_MM, max_steps=RUN_IN_MAX_STEPS,
-                     wheel_mix=wheel_mix)
+                     wheel_mix=wheel_mix, stop_depth_mm=RUN_IN_DEPTH_MM)
     except StepTooDeepError as error:
         raise ValueError(f"run-in over {scenario.run_in_mgt:g} MGT: step {error.step} of at "
                          f"most {RUN_IN_MAX_STEPS} would wear {error.depth_mm:.3g} mm deep "

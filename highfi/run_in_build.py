@@ -25,7 +25,7 @@ from pathlib import Path
 from highfi.evolution import StepTooDeepError, evolve
 from highfi.inputs import INPUTS
 from highfi.rail_damage import RAIL_GRID_MM
-from highfi.run_in import RUN_IN_STEP_DEPTH_MM
+from highfi.run_in import RUN_IN_DEPTH_MM, RUN_IN_STEP_DEPTH_MM
 from highfi.run_in_table import TABLE_FORMAT, TABLE_MGT
 from highfi.scenario import Scenario
 from highfi.vehicle import PRESETS
@@ -69,25 +69,35 @@ def reference_scenario(vehicle: str, radius_m: float) -> Scenario:
                     speed_kmh=min(speed, cap), rail_state="new")
 
 
-def _run_in_depths(job: tuple[str, float]) -> tuple[str, float, list, list, bool, float]:
+def _run_in_depths(job: tuple[str, float]) -> tuple[str, float, list, list, bool, float, str]:
     """One entry of the table: the run-in depths of the high and the low rail [mm], whether
-    every step converged, and the traffic the run-in reached [MGT].
+    every step converged, the traffic the run-in reached [MGT] and how it ended.
 
-    Where a step would wear deeper than :data:`highfi.evolution.MAX_WEAR_PER_STEP_MM`
-    (the gauge face of the sharpest curves grooving, which the single-valued
-    profile cannot follow), the entry keeps the rails of the step before it.
+    A run-in ends on the table's traffic (``"traffic"``), or before it where
+    the deepest wear reaches :data:`highfi.run_in.RUN_IN_DEPTH_MM`
+    (``"depth"``), where its :data:`TABLE_MAX_STEPS` are used up
+    (``"steps"``), or where a step would wear deeper than
+    :data:`highfi.evolution.MAX_WEAR_PER_STEP_MM` (``"grooving"``: the gauge
+    face of the sharpest curves grooving, which the single-valued profile
+    cannot follow), when the entry keeps the rails of the step before it.
     """
     vehicle, radius = job
+    ended = "traffic"
     try:
         run = evolve(reference_scenario(vehicle, radius), TABLE_MGT,
-                     max_step_depth_mm=RUN_IN_STEP_DEPTH_MM, max_steps=TABLE_MAX_STEPS)
+                     max_step_depth_mm=RUN_IN_STEP_DEPTH_MM, max_steps=TABLE_MAX_STEPS,
+                     stop_depth_mm=RUN_IN_DEPTH_MM)
     except StepTooDeepError as error:  # a plain ValueError crosses the process boundary
         if error.partial is None:
             raise ValueError(f"run-in table: {vehicle} in R{radius:g}: {error}") from None
-        run = error.partial
+        run, ended = error.partial, "grooving"
+    reached = float(run.steps["MGT_end"].iloc[-1])
+    if ended == "traffic" and reached < TABLE_MGT * (1.0 - 1e-9):
+        deepest = max(float(depth.max()) for depth in run.wear_depth_mm.values())
+        ended = "depth" if deepest >= RUN_IN_DEPTH_MM * (1.0 - 1e-6) else "steps"
     return (vehicle, radius, run.wear_depth_mm["high"].tolist(),
-            run.wear_depth_mm["low"].tolist(), bool(run.steps["converged"].all()),
-            float(run.steps["MGT_end"].iloc[-1]))
+            run.wear_depth_mm["low"].tolist(), bool(run.steps["converged"].all()), reached,
+            ended)
 
 
 def build_table(workers: int = 1, on_entry=None) -> dict:
@@ -98,7 +108,8 @@ def build_table(workers: int = 1, on_entry=None) -> dict:
     workers : int
         Processes running entries at once.
     on_entry : callable, optional
-        Called with ``(vehicle, radius_m, converged, mgt_reached)`` after each entry.
+        Called with ``(vehicle, radius_m, converged, mgt_reached, ended)`` after each
+        entry (``ended`` as :func:`_run_in_depths` gives it).
 
     Returns
     -------
@@ -110,13 +121,15 @@ def build_table(workers: int = 1, on_entry=None) -> dict:
     jobs = [(vehicle, radius) for vehicle in PRESETS for radius in REFERENCE_RADII_M]
     entries = {vehicle: {} for vehicle in PRESETS}
     with ProcessPoolExecutor(max_workers=int(workers)) as pool:
-        for vehicle, radius, high, low, converged, reached in pool.map(_run_in_depths, jobs):
+        for vehicle, radius, high, low, converged, reached, ended in pool.map(_run_in_depths,
+                                                                              jobs):
             entries[vehicle][radius] = {"high": high, "low": low, "converged": converged,
-                                        "mgt_reached": reached}
+                                        "mgt_reached": reached, "ended": ended}
             if on_entry is not None:
-                on_entry(vehicle, radius, converged, reached)
+                on_entry(vehicle, radius, converged, reached, ended)
     return {
-        "format": TABLE_FORMAT, "mgt": TABLE_MGT, "grid_mm": RAIL_GRID_MM.tolist(),
+        "format": TABLE_FORMAT, "mgt": TABLE_MGT, "stop_depth_mm": RUN_IN_DEPTH_MM,
+        "grid_mm": RAIL_GRID_MM.tolist(),
         "reference": {"cant_mm": REFERENCE_CANT_MM, "deficiency_mm": REFERENCE_DEFICIENCY_MM,
                       "speed_cap_kmh": REFERENCE_SPEED_CAP_KMH},
         "vehicles": {vehicle: {
@@ -125,6 +138,7 @@ def build_table(workers: int = 1, on_entry=None) -> dict:
             "converged": [entries[vehicle][radius]["converged"] for radius in REFERENCE_RADII_M],
             "mgt_reached": [entries[vehicle][radius]["mgt_reached"]
                             for radius in REFERENCE_RADII_M],
+            "ended": [entries[vehicle][radius]["ended"] for radius in REFERENCE_RADII_M],
             "high_depth_mm": [entries[vehicle][radius]["high"] for radius in REFERENCE_RADII_M],
             "low_depth_mm": [entries[vehicle][radius]["low"] for radius in REFERENCE_RADII_M],
         } for vehicle in PRESETS},

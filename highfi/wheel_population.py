@@ -56,7 +56,8 @@ _THICKNESS = re.compile(r"^Sd (\d+(?:\.\d+)?) mm$")
 
 #: Default wheel mix per vehicle preset: state label -> share of the axles.
 DEFAULT_MIXES = {
-    "passenger": {"design": 0.3, "Sd 31 mm": 0.3, "avg_wheel": 0.4},
+    "passenger": {"design": 0.3, "Sd 31.75 mm": 0.1, "Sd 31 mm": 0.1, "Sd 30.25 mm": 0.1,
+                  "avg_wheel": 0.4},
     "commuter": {"design": 0.25, "avg_wheel": 0.25, "Car7216_0001r": 0.25,
                  "Car7358_0001r": 0.25},
     "freight": {"design": 0.35, "Sd 30.5 mm": 0.35, "Sd 28.5 mm": 0.3},

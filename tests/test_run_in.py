@@ -39,6 +39,33 @@ def test_run_in_rails_are_the_evolution_s_last_rails(fresh_memory):
     assert high.metadata["worn_area_mm2"] == evolved_high.metadata["worn_area_mm2"] > 0.0
 
 
+def test_a_run_in_ends_where_its_deepest_wear_reaches_the_run_in_depth(fresh_memory,
+                                                                          monkeypatch):
+    # Half an MGT takes less than 0.01 mm off these rails: a 0.002 mm run-in depth ends it
+    # early, on that depth (the last step shortened), with the same steps before it.
+    monkeypatch.setattr(run_in_module, "RUN_IN_DEPTH_MM", 0.002)
+    scenario = Scenario(**WIDE)
+    high, low = run_in_rails(scenario)
+    full = evolve(scenario, 0.5, max_step_depth_mm=RUN_IN_STEP_DEPTH_MM,
+                  max_steps=RUN_IN_MAX_STEPS)
+    stopped = evolve(scenario, 0.5, max_step_depth_mm=RUN_IN_STEP_DEPTH_MM,
+                     max_steps=RUN_IN_MAX_STEPS, stop_depth_mm=0.002)
+    deepest = max(float(depth.max()) for depth in stopped.wear_depth_mm.values())
+    assert deepest == pytest.approx(0.002, rel=1e-3)
+    assert 0.0 < stopped.steps["MGT_end"].iloc[-1] < 0.5
+    steps = len(stopped.steps)
+    assert np.allclose(stopped.steps["MGT_end"].iloc[:-1], full.steps["MGT_end"].iloc[:steps - 1])
+    assert stopped.steps["MGT_end"].iloc[-1] < full.steps["MGT_end"].iloc[steps - 1]
+    _, stopped_high, stopped_low = stopped.profiles[-1]
+    assert _same_profile(high, stopped_high) and _same_profile(low, stopped_low)
+
+
+@pytest.mark.parametrize("depth", [0.0, -0.1, "0.3"])
+def test_evolve_refuses_a_bad_stop_depth_in_one_line(depth):
+    with pytest.raises(ValueError, match=r"^evolve: stop_depth_mm must be > 0 mm, got "):
+        evolve(Scenario(**WIDE), 0.5, stop_depth_mm=depth)
+
+
 def test_simulate_on_a_run_in_state_is_simulate_on_those_rails(fresh_memory):
     scenario = Scenario(**WIDE, rail_state="run_in_own")
     run_in = simulate(scenario).to_dict()

@@ -11,7 +11,7 @@ import pytest
 from highfi import Scenario, evolve, simulate
 from highfi.profiles import remove_wear
 from highfi.rail_damage import RAIL_GRID_MM
-from highfi.run_in import RUN_IN_STEP_DEPTH_MM
+from highfi.run_in import RUN_IN_DEPTH_MM, RUN_IN_STEP_DEPTH_MM
 from highfi.run_in_build import (REFERENCE_CANT_MM, REFERENCE_DEFICIENCY_MM, REFERENCE_RADII_M,
                                  REFERENCE_SPEED_CAP_KMH, TABLE_MAX_STEPS, reference_scenario,
                                  write_table)
@@ -146,9 +146,21 @@ def test_the_shipped_table_covers_every_preset_and_radius():
         assert np.allclose(np.sort(curvatures), sorted(
             0.0 if math.isinf(r) else 1.0 / r for r in REFERENCE_RADII_M))
         assert (high >= 0.0).all() and (low >= 0.0).all()
-        # Only curves sharper than R 400 m may stop short of the table's traffic.
         assert ((reached > 0.0) & (reached <= TABLE_MGT * (1.0 + 1e-12))).all()
-        assert np.allclose(reached[curvatures < 1.0 / 400.0], TABLE_MGT, rtol=1e-12)
+        # An entry ends on the table's traffic, on the run-in's depth or (only in
+        # curves sharper than R 400 m) where a step would groove the gauge face.
+        entry = record["vehicles"][vehicle]
+        for radius, ended, mgt, deepest in zip(entry["radius_m"], entry["ended"],
+                                               entry["mgt_reached"],
+                                               np.maximum(np.max(entry["high_depth_mm"], axis=1),
+                                                          np.max(entry["low_depth_mm"], axis=1))):
+            assert ended in ("traffic", "depth", "steps", "grooving")
+            assert (mgt == pytest.approx(TABLE_MGT)) == (ended == "traffic")
+            assert deepest <= RUN_IN_DEPTH_MM * (1.0 + 1e-9)
+            if ended == "depth":
+                assert deepest == pytest.approx(RUN_IN_DEPTH_MM, rel=1e-6)
+            if ended == "grooving":
+                assert radius != "inf" and radius < 400.0
         # The sharpest curve's high rail runs in deepest, straight track's least.
         assert high[-1].max() > high[0].max()
 
@@ -156,7 +168,7 @@ def test_the_shipped_table_covers_every_preset_and_radius():
 def test_a_shipped_entry_is_the_run_in_of_its_reference_traffic():
     scenario = reference_scenario("passenger", math.inf)
     run = evolve(scenario, TABLE_MGT, max_step_depth_mm=RUN_IN_STEP_DEPTH_MM,
-                 max_steps=TABLE_MAX_STEPS)
+                 max_steps=TABLE_MAX_STEPS, stop_depth_mm=RUN_IN_DEPTH_MM)
     read_table.cache_clear()
     curvatures, high, low, converged, reached = read_table()["vehicles"]["passenger"]
     assert curvatures[0] == 0.0 and converged[0] == run.steps["converged"].all()
@@ -175,9 +187,11 @@ def test_an_entry_whose_step_would_wear_too_deep_keeps_the_rails_before_it(monke
         raise StepTooDeepError(2, 90.0, 0.0125, partial)
 
     monkeypatch.setattr(build, "evolve", stopping_evolve)
-    vehicle, radius, high, low, converged, reached = build._run_in_depths(("passenger", 300.0))
+    vehicle, radius, high, low, converged, reached, ended = build._run_in_depths(
+        ("passenger", 300.0))
     expected = evolve(reference_scenario("passenger", 300.0), 0.02, max_steps=1)
-    assert (vehicle, radius, reached) == ("passenger", 300.0, pytest.approx(0.02))
+    assert (vehicle, radius, reached, ended) == ("passenger", 300.0, pytest.approx(0.02),
+                                                 "grooving")
     assert np.array_equal(high, expected.wear_depth_mm["high"])
     assert np.array_equal(low, expected.wear_depth_mm["low"])
     assert converged == bool(expected.steps["converged"].all())
@@ -190,24 +204,31 @@ def test_an_entry_whose_step_would_wear_too_deep_keeps_the_rails_before_it(monke
         build._run_in_depths(("passenger", 300.0))
 
 
-def test_the_command_marks_an_entry_that_stopped_short(monkeypatch, tmp_path, capsys):
+def test_the_command_marks_entries_that_ended_early_or_did_not_converge(monkeypatch, tmp_path,
+                                                                       capsys):
     import highfi.run_in_build as build
     from planner.cli import main
 
-    def one_stopped_entry(workers, on_entry=None):
-        on_entry("passenger", 150.0, True, 0.5 * TABLE_MGT)
-        on_entry("passenger", 200.0, False, TABLE_MGT)
-        entry = {"radius_m": [150.0, 200.0], "converged": [True, False],
-                 "mgt_reached": [0.5 * TABLE_MGT, TABLE_MGT],
-                 "high_depth_mm": [[0.0], [0.0]], "low_depth_mm": [[0.0], [0.0]]}
+    def entries_of_each_kind(workers, on_entry=None):
+        on_entry("passenger", 150.0, True, 0.5 * TABLE_MGT, "grooving")
+        on_entry("passenger", 200.0, False, TABLE_MGT, "traffic")
+        on_entry("passenger", 300.0, True, 0.8 * TABLE_MGT, "depth")
+        entry = {"radius_m": [150.0, 200.0, 300.0], "converged": [True, False, True],
+                 "mgt_reached": [0.5 * TABLE_MGT, TABLE_MGT, 0.8 * TABLE_MGT],
+                 "ended": ["grooving", "traffic", "depth"],
+                 "high_depth_mm": [[0.0]] * 3, "low_depth_mm": [[0.0]] * 3}
         return {"format": TABLE_FORMAT, "mgt": TABLE_MGT, "grid_mm": [0.0],
                 "vehicles": {vehicle: entry for vehicle in PRESETS}}
 
-    monkeypatch.setattr(build, "build_table", one_stopped_entry)
+    monkeypatch.setattr(build, "build_table", entries_of_each_kind)
     assert main(["run-in-table", "--out", str(tmp_path / "table.json")]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].endswith(f"passenger  R 150 m  STOPPED at {0.5 * TABLE_MGT:.3g} MGT "
                              "(a step would wear more than 1 mm)")
     assert lines[1].endswith("passenger  R 200 m  NOT CONVERGED")
-    assert lines[-1].endswith(f"{len(PRESETS)} entries with a step that did not converge, "
-                              f"{len(PRESETS)} stopped short of {TABLE_MGT:g} MGT")
+    assert lines[2].endswith(f"passenger  R 300 m  run in to {RUN_IN_DEPTH_MM:g} mm at "
+                             f"{0.8 * TABLE_MGT:.3g} MGT")
+    n = len(PRESETS)
+    assert lines[-1].endswith(f"{n} entries with a step that did not converge, {n} run in to "
+                              f"{RUN_IN_DEPTH_MM:g} mm before {TABLE_MGT:g} MGT, {n} stopped "
+                              f"short ({n} by grooving)")
