@@ -76,7 +76,10 @@ class _Run:
         geometry = scenario_geometry(self.scenario, self.vehicle.wheel_radius_m, wheel,
                                      self.rails)
         t1 = time.perf_counter()
-        X, points, iterations, residual = solve_curving(self.parameters, geometry)
+        # The wheel states solved before, where found, start this one if its own starts fail.
+        found = [e["state"] for e in self.equilibria if e["residual"] < CONVERGED_RESIDUAL]
+        X, points, iterations, residual = solve_curving(self.parameters, geometry,
+                                                        neighbour_states=found)
         self.equilibria.append({"wheel": wheel, "state": X, "points": points.copy(),
                                 "iterations": iterations, "residual": residual})
         t2 = time.perf_counter()

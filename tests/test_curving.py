@@ -123,21 +123,24 @@ def test_second_local_solver_takes_over_where_the_first_fails(curve, monkeypatch
 
 
 def test_turned_least_squares_finds_an_equilibrium_every_restart_missed(monkeypatch):
-    """A thin-flanged freight wheel in R 205 m, greased (a default-space scenario, seed 7).
+    """A soft commuter bogie in R 310 m on 8.5 mm of crown wear, greased (scenario 119 of
+    reference_lhs_20000), on new S1002, the first wheel state solved (no neighbour's
+    equilibrium to start from).
 
-    Both local solvers, from every start and along both paths, stop at a
-    scaled residual of 0.23 with the leading wheelset's yaw near zero; the
-    equilibrium lies at 9.4 mrad, both wheelsets at 10.2 mm of shift.
+    Both local solvers, from every start and along both paths, stop at a scaled
+    residual of 0.011, 0.08 mm of the leading wheelset's shift from the equilibrium
+    that the least squares finds.
     """
-    scenario = Scenario(vehicle="freight", axle_load_kN=127.04369485252825,
-                        radius_m=205.4729349467773, speed_kmh=55.68821392761917,
-                        kx_MN_per_m=0.3706022849459909, ky_MN_per_m=3.2422525596361287,
-                        cant_mm=113.13057133340939, friction=0.5301222629943555,
-                        rail_wear_mm=8.864989647929583, lubrication="greased")
-    wheel = next(w for w in wheel_states("freight", "S1002", "fleet", None)
-                 if w.label == "Sd 28.5 mm")
+    scenario = Scenario(vehicle="commuter", axle_load_kN=122.81377544613969,
+                        radius_m=309.97968441962473, speed_kmh=51.98858263275211,
+                        kx_MN_per_m=0.5957326465712453, ky_MN_per_m=0.5499164185811327,
+                        cant_mm=21.8100032185435, friction=0.5813211654852715,
+                        hardness_HB=271.7981880398038, rail_wear_mm=8.484330938559756,
+                        lubrication="greased")
+    wheel = wheel_states("commuter", "S1002", "fleet", None)[0]
+    assert wheel.label == "design"
     P = scenario_curving_parameters(scenario, ModelAssumptions())
-    geometry = scenario_geometry(scenario, preset("freight").wheel_radius_m, wheel)
+    geometry = scenario_geometry(scenario, preset("commuter").wheel_radius_m, wheel)
     X, points, _, worst = solve_curving(P, geometry)
     assert worst < CONVERGED_RESIDUAL
     R = np.empty(6)
@@ -145,8 +148,39 @@ def test_turned_least_squares_finds_an_equilibrium_every_restart_missed(monkeypa
     assert np.max(np.abs(R)) == pytest.approx(worst, rel=1e-6, abs=1e-12)
     monkeypatch.setattr(solver, "_TURNED_YAW_STEPS", ())
     stuck, _, _, stuck_worst = solve_curving(P, geometry)
-    assert stuck_worst > 0.1
-    assert X[1] - stuck[1] > 5e-3 and abs(X[0] - stuck[0]) < 0.1e-3
+    assert stuck_worst > 20 * CONVERGED_RESIDUAL
+    assert 0.02e-3 < abs(X[0] - stuck[0]) < 0.2e-3
+
+
+def test_a_wheel_state_starts_from_its_neighbours_equilibria_where_its_own_starts_fail():
+    """A thin-flanged heavy-haul wheel in R 245 m on 11 mm of crown wear (scenario 360
+    of reference_lhs_2000).
+
+    From its own starts and paths, and the least squares after them, the Sd 28.5 mm
+    state stops at a scaled residual of 0.07; started from the equilibrium of the
+    preset's Sd 30.5 mm state (both wheelsets at 8 mm of shift) it converges with both
+    wheelsets at 10.1 mm, against the flange.
+    """
+    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=114.33821044018701,
+                        radius_m=245.0263672043005, speed_kmh=53.65590941039086,
+                        kx_MN_per_m=0.4272102835317882, ky_MN_per_m=27.186553433282693,
+                        cant_mm=52.79288309186004, friction=0.3520506291706931,
+                        hardness_HB=290.267199508564, rail_wear_mm=11.25805228393229)
+    P = scenario_curving_parameters(scenario, ModelAssumptions())
+    states = {w.label: w for w in wheel_states("heavy_haul", "S1002", "fleet", None)}
+    radius = preset("heavy_haul").wheel_radius_m
+    neighbour, _, _, neighbour_worst = solve_curving(
+        P, scenario_geometry(scenario, radius, states["Sd 30.5 mm"]))
+    assert neighbour_worst < CONVERGED_RESIDUAL
+    geometry = scenario_geometry(scenario, radius, states["Sd 28.5 mm"])
+    _, _, _, alone = solve_curving(P, geometry)
+    assert alone > 0.01
+    X, points, _, worst = solve_curving(P, geometry, neighbour_states=[neighbour])
+    assert worst < CONVERGED_RESIDUAL
+    R = np.empty(6)
+    model.residual(X, P, geometry_table(geometry), contact_work(20, 20), points, R)
+    assert np.max(np.abs(R)) == pytest.approx(worst, rel=1e-6, abs=1e-12)
+    assert X[0] - neighbour[0] > 1.5e-3 and X[3] - neighbour[3] > 1.5e-3
 
 
 @settings(max_examples=60, deadline=None)

@@ -31,6 +31,18 @@ run-in table rebuilt on the offset states of :mod:`highfi.curving.offsets`
 three commuter equilibria of those samples (R 195-235 m) stay unfound,
 by it and by least squares from 30 random starts near the closest state.
 
+Before the least squares, a wheel state of a fleet (:mod:`highfi.wheel_population`)
+whose own starts and paths all fail starts each local solver from the
+equilibria that the scenario's other wheel states converged on
+(``neighbour_states``): a flange worn a millimetre thinner moves the
+equilibrium by a millimetre or two, which the generic starts need not
+reach.  On the run-in that ends at 5 MGT or 0.3 mm, 22 scenarios of
+``reference_lhs_2000`` (seed 2) and 9 of ``reference_lhs_1000`` did not
+converge without it, 16 and 6 with it (and the run-in table built with
+it); the rest are lost equilibria of the commuter's measured wheel
+``Car7358_0001r`` and of thin flanges in sharp curves, whose neighbours do
+not lead to them.
+
 References
 ----------
 .. [1] M. J. D. Powell, "A hybrid method for nonlinear equations", in
@@ -402,11 +414,13 @@ LOCAL_SOLVERS = (levenberg_marquardt, hybrid_powell)
 
 
 def solve_curving(P: CurvingParameters, geometry, nx: int = 20, ny: int = 20,
-                  local_solvers=None):
+                  local_solvers=None, neighbour_states=()):
     """Solve the quasi-static curving equilibrium of one bogie.
 
     :func:`equilibrium` with each of :data:`LOCAL_SOLVERS` in turn until one
-    converges; when none does, the state with the smallest residual.
+    converges; where none does, each local solver from each of
+    ``neighbour_states``, then :func:`_turned_least_squares`; when nothing
+    converges, the state with the smallest residual.
 
     Parameters
     ----------
@@ -418,6 +432,11 @@ def solve_curving(P: CurvingParameters, geometry, nx: int = 20, ny: int = 20,
         FASTSIM grid used inside the equilibrium iterations.
     local_solvers : sequence of callables, optional
         The local solvers to try in turn (:data:`LOCAL_SOLVERS` when None).
+    neighbour_states : sequence of ndarray, optional
+        Converged equilibria of similar bogies (the scenario's other wheel
+        states, :mod:`highfi.wheel_population`), started from where the cold
+        starts and paths fail: a wheel worn a little further sits near its
+        neighbour's equilibrium, which the generic starts may not reach.
 
     Returns
     -------
@@ -439,6 +458,17 @@ def solve_curving(P: CurvingParameters, geometry, nx: int = 20, ny: int = 20,
         if best is None or worst < best[1]:
             best = X, worst, local
         if worst < CONVERGED_RESIDUAL:
+            break
+    for start in neighbour_states if best[1] >= CONVERGED_RESIDUAL else ():
+        for local in local_solvers:
+            X = np.array(start, dtype=float)
+            iterations, worst = local(X, P, table, work, points, _MAX_ITERATIONS)
+            total += iterations
+            if worst < best[1]:
+                best = X, worst, local
+            if worst < CONVERGED_RESIDUAL:
+                break
+        if best[1] < CONVERGED_RESIDUAL:
             break
     X, worst, local = best
     if worst >= CONVERGED_RESIDUAL:
