@@ -12,7 +12,7 @@ with a stress magnitude ``S`` taken from the FASTSIM solution, either
 
 each floored at zero below its threshold.  The literature needed two
 site-specific parameters, different for rails and wheels.  The energy
-index's defaults, ``alpha = 1.31e6`` cycles/mm and ``beta = 0.528`` (the
+index's defaults, ``alpha = 1.11e6`` cycles/mm and ``beta = 0.528`` (the
 law the simulator uses), are calibrated so that growth net of the
 simulator's wear has the WLRM damage function's turning points
 (:mod:`highfi.damage.growth_calibration`); the stress index's,
@@ -140,11 +140,11 @@ def fatigue_crack_growth_mm(index, kind="SI", params: DamageParameters | None = 
 
     Examples
     --------
-    The defaults give 1e-6 mm per cycle at SI = 200 MPa and 8e-6 mm at
+    The defaults give 1e-6 mm per cycle at SI = 200 MPa and 9.4e-6 mm at
     EI = 85 N (T-gamma 100 N):
 
     >>> fatigue_crack_growth_mm(200e6, "SI"), f"{fatigue_crack_growth_mm(85.0, 'EI'):.2g}"
-    (1e-06, '8e-06')
+    (1e-06, '9.4e-06')
     """
     f = "fatigue_crack_growth_mm"
     alpha_name, beta_name, ref = _KINDS[choice(f, "kind", kind, _KINDS)]
