@@ -5,8 +5,8 @@ new rail, Jendel's laboratory map: the defaults before the realism work),
 for the default chain (QN1 contact scatter, the vehicle preset's wheel
 population, the field-calibrated damage parameters, rails run in from the
 shipped run-in table, ``rail_state="run_in"``), for the same on new rails
-and on rails run in by 1 MGT of each scenario's own traffic
-(``rail_state="run_in_own"``), for the default with the seizure region of
+and on rails run in by each scenario's own traffic (5 MGT, or until 0.3 mm
+is worn; ``rail_state="run_in_own"``), for the default with the seizure region of
 Jendel's map chosen by pressure and slip velocity alone, as before the
 field set limited it to cells of high frictional work density
 (``seizure_work_density_N_per_mm2=0``), and for the default with the
@@ -20,9 +20,10 @@ the same run on one core:
    deficiency, speed at most 160 km/h), whether crack growth outruns wear,
    and how many of the 24 points lie inside the envelope;
 2. smoothness: over a passenger radius sweep in 2 % steps from R 500 to
-   R 1500 m, the largest ratio between neighbouring results of worn area,
-   T-gamma, damage index, natural wear and crack growth (the aim is at
-   most 1.3 where the values are not near zero);
+   R 1500 m (``--sweep-start``, ``--sweep-points``), the largest ratio
+   between neighbouring results of worn area, T-gamma, damage index,
+   natural wear and crack growth (the aim is at most 1.3 where the values
+   are not near zero);
 3. time per scenario: the median and 90th percentile over the sweep, each
    scenario timed twice: its first call builds the contact tables of its
    rails (and, for an own run-in, evolves them), the second finds them in
@@ -37,7 +38,8 @@ The own run-in configuration sweeps fewer radii (``--run-in-sweep-points``,
 from R 700 m), because each new radius is a new run-in.  Its run-ins go to
 a temporary cache folder, so that every one is measured.
 
-Run: ``python benchmarks/bench_realism.py [--sweep-points 56] [--run-in-sweep-points 15]``.
+Run: ``python benchmarks/bench_realism.py [--sweep-points 56] [--sweep-start 500]
+[--run-in-sweep-points 15]``.
 """
 
 from __future__ import annotations
@@ -65,7 +67,7 @@ def speed_kmh(radius_m: float) -> float:
 
 
 SINGLE_POINT = "single-point laboratory chain (ideal, one wheel, new rail)"
-RUN_IN = "own run-in (QN1, fleet, field, 1 MGT of its own traffic)"
+RUN_IN = "own run-in (QN1, fleet, field, 5 MGT or 0.3 mm of its own traffic)"
 SEIZURE_MAP = ("default with the seizure region by pressure and slip velocity alone "
                "(seizure_work_density_N_per_mm2=0)")
 ESTIMATED_SCATTER = "default with the estimated scatter of 3 mm (lateral_sigma_mm=3)"
@@ -175,7 +177,9 @@ def sweep(name, fields, params, points, start_m=500.0) -> list[float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sweep-points", type=int, default=56,
-                        help="radii of the 2 %% sweep from R 500 m (56 reach R 1500 m)")
+                        help="radii of the 2 %% sweep (56 from R 500 m reach R 1500 m)")
+    parser.add_argument("--sweep-start", type=float, default=500.0,
+                        help="first radius of the 2 %% sweep [m] (default 500)")
     parser.add_argument("--run-in-sweep-points", type=int, default=15,
                         help="radii of the run-in configuration's 2 %% sweep from R 700 m")
     args = parser.parse_args()
@@ -192,7 +196,7 @@ def main() -> None:
             envelope(name, lambda vehicle, radius, fields=fields, params=params:
                      run(vehicle, radius, fields, params)[0].to_dict())
             points, start_m = ((args.run_in_sweep_points, 700.0) if name == RUN_IN
-                               else (args.sweep_points, 500.0))
+                               else (args.sweep_points, args.sweep_start))
             medians[name] = float(np.median(sweep(name, fields, params, points, start_m)))
         time_domain_envelope()
     single = medians.pop(SINGLE_POINT)
