@@ -61,6 +61,7 @@ References
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -459,17 +460,14 @@ def solve_curving(P: CurvingParameters, geometry, nx: int = 20, ny: int = 20,
             best = X, worst, local
         if worst < CONVERGED_RESIDUAL:
             break
-    for start in neighbour_states if best[1] >= CONVERGED_RESIDUAL else ():
-        for local in local_solvers:
-            X = np.array(start, dtype=float)
-            iterations, worst = local(X, P, table, work, points, _MAX_ITERATIONS)
-            total += iterations
-            if worst < best[1]:
-                best = X, worst, local
-            if worst < CONVERGED_RESIDUAL:
-                break
+    for start, local in itertools.product(neighbour_states, local_solvers):
         if best[1] < CONVERGED_RESIDUAL:
             break
+        X = np.array(start, dtype=float)
+        iterations, worst = local(X, P, table, work, points, _MAX_ITERATIONS)
+        total += iterations
+        if worst < best[1]:
+            best = X, worst, local
     X, worst, local = best
     if worst >= CONVERGED_RESIDUAL:
         X, worst, evaluations = _turned_least_squares(X, worst, P, table, work, points)
