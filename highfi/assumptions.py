@@ -61,6 +61,14 @@ class ModelAssumptions:
     scatter_nodes : float
         Number of lateral offsets over which the contact scatter is
         integrated (:func:`highfi.scatter.offset_nodes`), a whole number.
+    scatter_follows_curve : float
+        1: the straight-track offsets are mapped onto each wheel state's
+        rolling-radius difference in the curve (:mod:`highfi.scatter_shape`);
+        0: they are applied as they are, a normal distribution about the
+        equilibrium.
+    scatter_stretch_max : float
+        Largest ratio of a mapped offset to its straight-track offset
+        (:func:`highfi.scatter_shape.curve_offsets_mm`).
     """
 
     gauge_angle_rad: float = sourced(
@@ -81,12 +89,24 @@ class ModelAssumptions:
         7.0, "-", "magicwear's choice: seven equally likely offsets keep neighbouring "
         "wear bands within a patch width of each other up to 3 mm of scatter (the scatter "
         "table's largest)", lo=1.0, hi=41.0)
+    scatter_follows_curve: float = sourced(
+        1.0, "-", "magicwear's choice, against the time-domain tier: in curves the leading "
+        "wheelset's shift spreads by 0.01-1.2 mm (passenger, QN1, R 800-2500 m) against 1.14 mm "
+        "on straight track, compressed on the flange side", lo=0.0, hi=1.0)
+    scatter_stretch_max: float = sourced(
+        1.5, "-", "magicwear's choice, against the time-domain tier: wide curves' spreads reach "
+        "1.3-1.45 times the straight track's (QN1, R4000: passenger 1.45 against 1.14 mm, "
+        "freight 2.62 against 1.82)",
+        lo=1.0, hi=5.0)
 
     def __post_init__(self):
         check_fields(self)
         if self.scatter_nodes != int(self.scatter_nodes):
             raise ValueError("ModelAssumptions: scatter_nodes must be a whole number, got "
                              f"{self.scatter_nodes!r}")
+        if self.scatter_follows_curve not in (0.0, 1.0):
+            raise ValueError("ModelAssumptions: scatter_follows_curve must be 0 or 1, got "
+                             f"{self.scatter_follows_curve!r}")
         if not self.gauge_angle_rad < self.flange_angle_rad:
             raise ValueError("ModelAssumptions: gauge_angle_rad must be < flange_angle_rad, "
                              f"got {self.gauge_angle_rad!r} >= {self.flange_angle_rad!r}")

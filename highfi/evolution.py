@@ -229,8 +229,11 @@ def evolve(scenario: Scenario, mgt: float, params: DamageParameters | None = Non
             before = max(float(removed[rail].max()) for rail in depths)
             after = max(float((removed[rail] + depths[rail]).max()) for rail in depths)
             if after >= stop_depth_mm > before:
-                # The depths are linear in the step: shorten it to end on the depth.
-                share = (stop_depth_mm - before) / (after - before)
+                # Shorten the step to end on the depth: the share of it at which
+                # the first grid point of either rail reaches the depth.
+                share = min(float(np.min((stop_depth_mm - removed[rail][depth > 0.0])
+                                         / depth[depth > 0.0]))
+                            for rail, depth in depths.items() if np.any(depth > 0.0))
                 step *= share
                 depths = {rail: depth * share for rail, depth in depths.items()}
                 stopping = True

@@ -6,8 +6,11 @@ variation and the wheelsets' own lateral motion put each passage at a
 different offset from the quasi-static position; the wear of many passages
 lands across a band of the head instead of a line, and it is that band, not
 one patch, that a measured rail profile shows.  :func:`highfi.simulate`
-integrates every scenario's damage over a normal distribution of this offset
-with standard deviation ``lateral_sigma_mm`` (:func:`offset_nodes`).
+integrates every scenario's damage over the offsets of a normal
+distribution with standard deviation ``lateral_sigma_mm`` (:func:`offset_nodes`),
+the spread on straight track; in a curve each wheel state maps them onto
+its rolling-radius difference (:mod:`highfi.scatter_shape`), which narrows
+and skews them near the flange.
 
 Quadrature
 ----------
@@ -60,7 +63,8 @@ from scipy.special import ndtri
 
 from highfi.inputs import INPUTS
 
-__all__ = ["SCATTER_TABLE_PATH", "read_scatter_table", "lateral_sigma_for", "offset_nodes"]
+__all__ = ["SCATTER_TABLE_PATH", "read_scatter_table", "lateral_sigma_for", "offset_nodes",
+           "offset_bin_samples"]
 
 #: The shipped scatter table (``magicwear scatter-table`` builds it).
 SCATTER_TABLE_PATH = Path(__file__).resolve().parent / "data" / "scatter_table.json"
@@ -116,6 +120,44 @@ def offset_nodes(sigma_mm: float, count: int) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"the scatter needs at least one node, got {count!r}")
     if sigma_mm == 0.0 or count == 1:
         return np.zeros(1), np.ones(1)
-    z = ndtri((np.arange(count) + 0.5) / count)
-    z /= np.sqrt(np.mean(z ** 2))
+    z, _ = _quantiles(count)
     return sigma_mm * z, np.full(count, 1.0 / count)
+
+
+def _quantiles(count: int) -> tuple[np.ndarray, float]:
+    """The nodes' standard normal quantiles scaled to unit variance, and the scale."""
+    z = ndtri((np.arange(count) + 0.5) / count)
+    scale = 1.0 / np.sqrt(np.mean(z ** 2))
+    return z * scale, float(scale)
+
+
+def offset_bin_samples(sigma_mm: float, count: int, per_bin: int) -> np.ndarray:
+    """Offsets [mm] spread over each node's bin of equal probability.
+
+    Row ``k`` holds the quantiles at the midpoints of ``per_bin`` equal
+    parts of node ``k``'s bin, scaled as the nodes are and shifted so that
+    their mean is the node's offset of :func:`offset_nodes`: a mapping of
+    the offsets that is linear leaves each row's mean on its mapped node
+    (:func:`highfi.scatter_shape.curve_offsets_mm` takes the means).
+
+    Returns
+    -------
+    ndarray, shape (nodes, per_bin)
+        One row per node of :func:`offset_nodes` (a single row of zeros
+        where that gives the one node 0).
+
+    Examples
+    --------
+    >>> samples = offset_bin_samples(1.0, 7, 4)
+    >>> bool(np.allclose(samples.mean(axis=1), offset_nodes(1.0, 7)[0]))
+    True
+    """
+    offsets, _ = offset_nodes(sigma_mm, count)
+    if int(per_bin) != per_bin or per_bin < 1:
+        raise ValueError(f"a bin needs at least one sample, got {per_bin!r}")
+    if offsets.size == 1:
+        return np.zeros((1, int(per_bin)))
+    _, scale = _quantiles(count)
+    parts = (np.arange(per_bin) + 0.5) / per_bin
+    samples = sigma_mm * scale * ndtri((np.arange(count)[:, None] + parts[None, :]) / count)
+    return samples - samples.mean(axis=1, keepdims=True) + offsets[:, None]

@@ -30,7 +30,8 @@ from highfi.curving_inputs import scenario_curving_parameters
 from highfi.damage import DamageParameters, wlrm_grade_factor
 from highfi.profiles import Profile
 from highfi.rail_damage import RailDamage, patches_damage, wheel_results
-from highfi.scatter import offset_nodes
+from highfi.scatter import offset_bin_samples, offset_nodes
+from highfi.scatter_shape import SAMPLES_PER_BIN, curve_offsets_mm, reference_conicity
 from highfi.scenario import Scenario, ScenarioResult
 from highfi.scenario_geometry import scenario_geometry
 from highfi.vehicle import preset
@@ -60,8 +61,13 @@ class _Run:
         self.vehicle = preset(scenario.vehicle)
         self.parameters = scenario_curving_parameters(scenario, assumptions)
         self.grade_factor = float(wlrm_grade_factor(scenario.hardness_HB, params=params))
-        self.offsets_mm, self.node_weights = offset_nodes(scenario.lateral_sigma_mm,
-                                                          int(assumptions.scatter_nodes))
+        self.straight_offsets_mm, self.node_weights = offset_nodes(
+            scenario.lateral_sigma_mm, int(assumptions.scatter_nodes))
+        self.conicity = (reference_conicity(scenario.vehicle, scenario.lateral_sigma_mm)
+                         if assumptions.scatter_follows_curve and scenario.lateral_sigma_mm > 0
+                         else None)
+        self.bin_samples_mm = offset_bin_samples(scenario.lateral_sigma_mm,
+                                                 int(assumptions.scatter_nodes), SAMPLES_PER_BIN)
         self.high_load = 0.5 * scenario.axle_load_kN * 1e3 * (
             1 + 2 * scenario.lateral_acceleration_m_per_s2 * self.vehicle.cg_height_m
             / (GRAVITY_M_PER_S2 * TRACK_BASE_M))
@@ -85,12 +91,15 @@ class _Run:
         t2 = time.perf_counter()
         table = geometry_table(geometry)
         limits = flange_limits_mm(geometry, self.assumptions.flange_angle_rad)
+        offsets_mm = (self.straight_offsets_mm if self.conicity is None else curve_offsets_mm(
+            geometry, X[0] * 1e3, self.bin_samples_mm, self.conicity,
+            self.assumptions.scatter_stretch_max))
         computed, starts, node_states = {}, {}, []
         jacobians = {side: np.full((4, 4), np.nan) for side in (-1.0, 0.0, 1.0)}
         # From the centre outwards, each offset started from its inner
         # neighbour's state and Jacobian.
-        for n in np.argsort(np.abs(self.offsets_mm), kind="stable"):
-            offset = self.offsets_mm[n]
+        for n in np.argsort(np.abs(offsets_mm), kind="stable"):
+            offset = offsets_mm[n]
             shifts = tuple(round(min(max(y + offset, min(limits[0], y)), max(limits[1], y)), 9)
                            for y in (X[0] * 1e3, X[3] * 1e3))
             if shifts not in computed:
@@ -103,7 +112,7 @@ class _Run:
         for n, offset_state in node_states:
             patches, summary = offset_state["patches"], offset_state["summary"]
             weight = wheel.weight * self.node_weights[n]
-            self.nodes.append({**summary, "offset_mm": float(self.offsets_mm[n]),
+            self.nodes.append({**summary, "offset_mm": float(offsets_mm[n]),
                                "weight": weight})
             for i in range(2):
                 for s in range(2):

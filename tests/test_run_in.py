@@ -42,7 +42,7 @@ def test_run_in_rails_are_the_evolution_s_last_rails(fresh_memory):
 def test_a_run_in_ends_where_its_deepest_wear_reaches_the_run_in_depth(fresh_memory,
                                                                           monkeypatch):
     # Half an MGT takes less than 0.01 mm off these rails: a 0.002 mm run-in depth ends it
-    # early, on that depth (the last step shortened), with the same steps before it.
+    # early, exactly on that depth (the last step shortened), with the same steps before it.
     monkeypatch.setattr(run_in_module, "RUN_IN_DEPTH_MM", 0.002)
     scenario = Scenario(**WIDE)
     high, low = run_in_rails(scenario)
@@ -51,7 +51,7 @@ def test_a_run_in_ends_where_its_deepest_wear_reaches_the_run_in_depth(fresh_mem
     stopped = evolve(scenario, 0.5, max_step_depth_mm=RUN_IN_STEP_DEPTH_MM,
                      max_steps=RUN_IN_MAX_STEPS, stop_depth_mm=0.002)
     deepest = max(float(depth.max()) for depth in stopped.wear_depth_mm.values())
-    assert deepest == pytest.approx(0.002, rel=1e-3)
+    assert deepest == pytest.approx(0.002, rel=1e-9)
     assert 0.0 < stopped.steps["MGT_end"].iloc[-1] < 0.5
     steps = len(stopped.steps)
     assert np.allclose(stopped.steps["MGT_end"].iloc[:-1], full.steps["MGT_end"].iloc[:steps - 1])

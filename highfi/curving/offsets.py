@@ -28,11 +28,12 @@ from highfi.curving.model import residual
 from highfi.curving.solver import jacobian
 from highfi.geometry import FIELDS
 
-__all__ = ["flange_limits_mm", "offset_state", "solve_offset_state", "OFFSET_TOLERANCE"]
+__all__ = ["flange_limits_mm", "rolling_radius_difference_mm", "offset_state", "solve_offset_state", "OFFSET_TOLERANCE"]
 
 _GAP = FIELDS.index("gap_mm")
 _ANGLE = FIELDS.index("contact_angle_rad")
 _PRESENT = FIELDS.index("present")
+_RADIUS = FIELDS.index("rolling_radius_m")
 #: Largest scaled yaw-moment or torque residual of an offset state [-]
 #: (the equilibrium's own tolerance, :data:`highfi.curving.CONVERGED_RESIDUAL`).
 OFFSET_TOLERANCE = 1e-4
@@ -47,11 +48,32 @@ _ITERATIONS = 30
 TURNED_YAW_STARTS_RAD = (5e-3, 10e-3, 20e-3)
 
 
-def _carrying_angles(values, side):
-    """Contact angle [rad] of the side's carrying (smallest-gap) point at every table row."""
+def _carrying(values, side, column):
+    """Field ``column`` of the side's carrying (smallest-gap) point at every table row."""
     gaps = np.where(values[:, side, :, _PRESENT] > 0.0, values[:, side, :, _GAP], np.inf)
     carrying = np.argmin(gaps, axis=1)
-    return values[np.arange(values.shape[0]), side, carrying, _ANGLE]
+    return values[np.arange(values.shape[0]), side, carrying, column]
+
+
+def rolling_radius_difference_mm(geometry) -> np.ndarray:
+    """Rolling radius of the left wheel less the right's [mm] at every table row.
+
+    Each wheel's radius at its carrying (smallest-gap) contact point; the
+    left wheel (side 0) meets its rail at positive shifts, so the
+    difference rises with the shift.
+
+    Examples
+    --------
+    >>> from highfi.geometry import contact_geometry
+    >>> from highfi.profiles import standard
+    >>> table = contact_geometry(standard("S1002"), standard("UIC60"))
+    >>> difference = rolling_radius_difference_mm(table)
+    >>> zero = int(np.searchsorted(table.shifts_mm, 0.0))
+    >>> float(abs(difference[zero])) < 1e-9, bool(difference[-1] > difference[0])
+    (True, True)
+    """
+    values = geometry.values
+    return (_carrying(values, 0, _RADIUS) - _carrying(values, 1, _RADIUS)) * 1e3
 
 
 def flange_limits_mm(geometry, flange_angle_rad: float) -> tuple[float, float]:
@@ -87,9 +109,9 @@ def flange_limits_mm(geometry, flange_angle_rad: float) -> tuple[float, float]:
     shifts = geometry.shifts_mm
     zero = int(np.searchsorted(shifts, 0.0))
     # The first row on each side of zero whose carrying contact is on the flange.
-    flange_high = np.nonzero(_carrying_angles(geometry.values, 0)[zero + 1:]
+    flange_high = np.nonzero(_carrying(geometry.values, 0, _ANGLE)[zero + 1:]
                              >= flange_angle_rad)[0]
-    flange_low = np.nonzero(_carrying_angles(geometry.values, 1)[:zero][::-1]
+    flange_low = np.nonzero(_carrying(geometry.values, 1, _ANGLE)[:zero][::-1]
                             >= flange_angle_rad)[0]
     high = float(shifts[zero + flange_high[0]]) if flange_high.size else float(shifts[-1])
     low = float(shifts[zero - flange_low[0]]) if flange_low.size else float(shifts[0])

@@ -22,10 +22,11 @@ In a curve the cant deficiency holds the leading wheelset against its
 high rail's gauge corner, where the rolling-radius difference rises
 steeply, and the shift to the rails scatters less (passenger at 120 km/h
 in R 1100 m: 0.3-1.6 mm against 1.0-1.9 mm on straight track,
-``benchmarks/bench_dynamics.py``).  The straight-track value is the one
-that holds at every radius without being too narrow anywhere; in curves it
-is an upper estimate, and the wheel population
-(:mod:`highfi.wheel_population`) spreads the contact further.
+``benchmarks/bench_dynamics.py``).  The table holds the straight-track
+value, where the rolling-radius difference rises about linearly; the
+quasi-static tier maps it onto each curve's rolling-radius difference
+(:mod:`highfi.scatter_shape`), which gives the curve's narrower and skewed
+spread.
 
 Examples
 --------
