@@ -10,9 +10,10 @@ is worn; ``rail_state="run_in_own"``), for the default with the seizure region o
 Jendel's map chosen by pressure and slip velocity alone, as before the
 field set limited it to cells of high frictional work density
 (``seizure_work_density_N_per_mm2=0``), and for the default with the
-contact scatter estimated before the time-domain tier calibrated it
-(``lateral_sigma_mm=3``), both on the shipped run-in table, measured in
-the same run on one core:
+straight-track scatter applied about every equilibrium, as before it
+followed each curve's rolling-radius difference
+(``ModelAssumptions(scatter_follows_curve=0)``), both on the shipped
+run-in table, measured in the same run on one core:
 
 1. the field envelope (``shared/docs/realism.md``): high- and
    low-rail natural wear [mm/MGT] of passenger, commuter and freight traffic
@@ -70,19 +71,24 @@ SINGLE_POINT = "single-point laboratory chain (ideal, one wheel, new rail)"
 RUN_IN = "own run-in (QN1, fleet, field, 5 MGT or 0.3 mm of its own traffic)"
 SEIZURE_MAP = ("default with the seizure region by pressure and slip velocity alone "
                "(seizure_work_density_N_per_mm2=0)")
-ESTIMATED_SCATTER = "default with the estimated scatter of 3 mm (lateral_sigma_mm=3)"
+STRAIGHT_SCATTER = ("default with the straight-track scatter about every equilibrium "
+                    "(scatter_follows_curve=0)")
 
 
 def configurations():
+    """Name -> (scenario fields, damage parameters, model assumptions)."""
     from highfi import DamageParameters
+    from highfi.assumptions import ModelAssumptions
     single = {"track_quality": "ideal", "wheel_population": "single", "rail_state": "new"}
-    return {SINGLE_POINT: (single, DamageParameters.laboratory()),
-            "default (QN1 scatter, fleet, field, run-in table)": ({}, DamageParameters()),
-            SEIZURE_MAP: ({}, DamageParameters(seizure_work_density_N_per_mm2=0.0)),
-            ESTIMATED_SCATTER: ({"lateral_sigma_mm": 3.0}, DamageParameters()),
+    plain = ModelAssumptions()
+    return {SINGLE_POINT: (single, DamageParameters.laboratory(), plain),
+            "default (QN1 scatter, fleet, field, run-in table)": ({}, DamageParameters(), plain),
+            SEIZURE_MAP: ({}, DamageParameters(seizure_work_density_N_per_mm2=0.0), plain),
+            STRAIGHT_SCATTER: ({}, DamageParameters(),
+                               ModelAssumptions(scatter_follows_curve=0.0)),
             "realism on new rails (QN1, fleet, field)": ({"rail_state": "new"},
-                                                         DamageParameters()),
-            RUN_IN: ({"rail_state": "run_in_own"}, DamageParameters())}
+                                                         DamageParameters(), plain),
+            RUN_IN: ({"rail_state": "run_in_own"}, DamageParameters(), plain)}
 
 
 def curve_scenario(vehicle, radius_m, fields):
@@ -93,11 +99,11 @@ def curve_scenario(vehicle, radius_m, fields):
                     lubrication="dry", **fields)
 
 
-def run(vehicle, radius_m, fields, params):
+def run(vehicle, radius_m, fields, params, assumptions=None):
     from highfi import simulate
     scenario = curve_scenario(vehicle, radius_m, fields)
     start = time.perf_counter()
-    result = simulate(scenario, params)
+    result = simulate(scenario, params, assumptions)
     return result, (time.perf_counter() - start) * 1e3
 
 
@@ -149,14 +155,14 @@ def time_domain_envelope() -> None:
     envelope("default scaled by the shipped fidelity correction", corrected)
 
 
-def sweep(name, fields, params, points, start_m=500.0) -> list[float]:
+def sweep(name, fields, params, assumptions, points, start_m=500.0) -> list[float]:
     radii = start_m * 1.02 ** np.arange(points)
     rows, times, cached = [], [], []
     for radius in radii:
-        result, ms = run("passenger", radius, fields, params)
+        result, ms = run("passenger", radius, fields, params, assumptions)
         rows.append(result.to_dict())
         times.append(ms)
-        cached.append(run("passenger", radius, fields, params)[1])
+        cached.append(run("passenger", radius, fields, params, assumptions)[1])
     print(f"\n{name}: passenger radius sweep R {radii[0]:.0f}-{radii[-1]:.0f} m in 2 % steps")
     for column in SMOOTH_COLUMNS:
         values = np.array([row[column] for row in rows], dtype=float)
@@ -186,18 +192,20 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as cache:
         os.environ["MAGICWEAR_CACHE_DIR"] = cache
         start = time.perf_counter()
-        for name, (fields, params) in configurations().items():
+        for name, (fields, params, assumptions) in configurations().items():
             if name != RUN_IN:
-                run("passenger", 600.0, fields, params)
+                run("passenger", 600.0, fields, params, assumptions)
         print(f"first calls (compile or cache load, every contact table): "
               f"{time.perf_counter() - start:.1f} s")
         medians = {}
-        for name, (fields, params) in configurations().items():
-            envelope(name, lambda vehicle, radius, fields=fields, params=params:
-                     run(vehicle, radius, fields, params)[0].to_dict())
+        for name, (fields, params, assumptions) in configurations().items():
+            envelope(name, lambda vehicle, radius, fields=fields, params=params,
+                     assumptions=assumptions:
+                     run(vehicle, radius, fields, params, assumptions)[0].to_dict())
             points, start_m = ((args.run_in_sweep_points, 700.0) if name == RUN_IN
                                else (args.sweep_points, args.sweep_start))
-            medians[name] = float(np.median(sweep(name, fields, params, points, start_m)))
+            medians[name] = float(np.median(sweep(name, fields, params, assumptions, points,
+                                                  start_m)))
         time_domain_envelope()
     single = medians.pop(SINGLE_POINT)
     for name, median in medians.items():

@@ -1,4 +1,4 @@
-"""The contact scatter's shape in a curve: straight-track offsets mapped by the rolling-radius difference.
+"""The contact scatter's shape in a curve: straight-track offsets mapped by the rolling radii.
 
 The scatter table (:mod:`highfi.scatter`) gives the spread of the
 wheelsets' shift to the rails on straight track, where a wheelset's
@@ -87,8 +87,10 @@ def _reference_conicity(vehicle: str, sigma_mm: float) -> float:
     geometry = scenario_geometry(scenario, preset(vehicle).wheel_radius_m)
     difference = rolling_radius_difference_mm(geometry)
     shifts = geometry.shifts_mm
-    return float((np.interp(sigma_mm, shifts, difference)
-                  - np.interp(-sigma_mm, shifts, difference)) / (4.0 * sigma_mm))
+    # No narrower than two rows of the table's grid.
+    half = max(sigma_mm, float(shifts[1] - shifts[0]))
+    return float((np.interp(half, shifts, difference) - np.interp(-half, shifts, difference))
+                 / (4.0 * half))
 
 
 def reference_conicity(vehicle: str, sigma_mm: float) -> float:
@@ -110,12 +112,12 @@ def reference_conicity(vehicle: str, sigma_mm: float) -> float:
     --------
     New S1002 on new UIC60 inclined 1:40: the conicity falls with amplitude.
 
-    >>> round(reference_conicity("passenger", 1.0), 2), round(reference_conicity("passenger", 3.0), 2)
-    (0.32, 0.17)
+    >>> [round(reference_conicity("passenger", sigma), 2) for sigma in (1.0, 3.0)]
+    [0.32, 0.17]
     """
     if not sigma_mm > 0.0:
         raise ValueError(f"reference conicity: sigma_mm must be > 0 mm, got {sigma_mm!r}")
-    return _reference_conicity(vehicle, round(float(sigma_mm), 6))
+    return _reference_conicity(vehicle, float(sigma_mm))
 
 
 def _first_crossings(shifts, difference, equilibrium_mm, sign, targets, reaches):
@@ -125,7 +127,8 @@ def _first_crossings(shifts, difference, equilibrium_mm, sign, targets, reaches)
     window = np.linspace(-1.0, 1.0, 11) * AVERAGING_WINDOW_MM
 
     def averaged(y):
-        return np.mean(np.interp(np.asarray(y)[..., None] + window, shifts, difference), axis=-1)
+        return np.mean(np.interp(np.asarray(y)[..., None] + window, shifts, difference),
+                       axis=-1)
 
     along = np.linspace(0.0, float(reaches.max()), _ALONG_POINTS)
     change = sign * (averaged(equilibrium_mm + sign * along) - averaged(equilibrium_mm))

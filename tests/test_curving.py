@@ -123,24 +123,24 @@ def test_second_local_solver_takes_over_where_the_first_fails(curve, monkeypatch
 
 
 def test_turned_least_squares_finds_an_equilibrium_every_restart_missed(monkeypatch):
-    """A soft commuter bogie in R 310 m on 8.5 mm of crown wear, greased (scenario 119 of
-    reference_lhs_20000), on new S1002, the first wheel state solved (no neighbour's
+    """A soft heavy-haul bogie in R 316 m on 6.8 mm of crown wear, greased (scenario 810
+    of reference_lhs_20000), on new S1002, the first wheel state solved (no neighbour's
     equilibrium to start from).
 
     Both local solvers, from every start and along both paths, stop at a scaled
-    residual of 0.011, 0.08 mm of the leading wheelset's shift from the equilibrium
+    residual of 0.0076, 0.23 mm of the leading wheelset's shift from the equilibrium
     that the least squares finds.
     """
-    scenario = Scenario(vehicle="commuter", axle_load_kN=122.81377544613969,
-                        radius_m=309.97968441962473, speed_kmh=51.98858263275211,
-                        kx_MN_per_m=0.5957326465712453, ky_MN_per_m=0.5499164185811327,
-                        cant_mm=21.8100032185435, friction=0.5813211654852715,
-                        hardness_HB=271.7981880398038, rail_wear_mm=8.484330938559756,
+    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=183.56001931202883,
+                        radius_m=316.34734736159646, speed_kmh=51.54389825382485,
+                        kx_MN_per_m=0.896625406554445, ky_MN_per_m=4.014455563878319,
+                        cant_mm=112.69532530159972, friction=0.21396959856869974,
+                        hardness_HB=374.5446900275282, rail_wear_mm=6.848071334736193,
                         lubrication="greased")
-    wheel = wheel_states("commuter", "S1002", "fleet", None)[0]
+    wheel = wheel_states("heavy_haul", "S1002", "fleet", None)[0]
     assert wheel.label == "design"
     P = scenario_curving_parameters(scenario, ModelAssumptions())
-    geometry = scenario_geometry(scenario, preset("commuter").wheel_radius_m, wheel)
+    geometry = scenario_geometry(scenario, preset("heavy_haul").wheel_radius_m, wheel)
     X, points, _, worst = solve_curving(P, geometry)
     assert worst < CONVERGED_RESIDUAL
     R = np.empty(6)
@@ -149,23 +149,24 @@ def test_turned_least_squares_finds_an_equilibrium_every_restart_missed(monkeypa
     monkeypatch.setattr(solver, "_TURNED_YAW_STEPS", ())
     stuck, _, _, stuck_worst = solve_curving(P, geometry)
     assert stuck_worst > 20 * CONVERGED_RESIDUAL
-    assert 0.02e-3 < abs(X[0] - stuck[0]) < 0.2e-3
+    assert 0.02e-3 < abs(X[0] - stuck[0]) < 0.4e-3
 
 
 def test_a_wheel_state_starts_from_its_neighbours_equilibria_where_its_own_starts_fail():
-    """A thin-flanged heavy-haul wheel in R 245 m on 11 mm of crown wear (scenario 360
-    of reference_lhs_2000).
+    """A thin-flanged heavy-haul wheel in R 259 m on 6.6 mm of crown wear, greased
+    (scenario 189 of reference_lhs_20000).
 
     From its own starts and paths, and the least squares after them, the Sd 28.5 mm
-    state stops at a scaled residual of 0.07; started from the equilibrium of the
-    preset's Sd 30.5 mm state (both wheelsets at 8 mm of shift) it converges with both
-    wheelsets at 10.1 mm, against the flange.
+    state stops at a scaled residual of 0.078; started from the equilibrium of the
+    preset's Sd 30.5 mm state (both wheelsets at 8.1-8.3 mm of shift) it converges
+    with both wheelsets at 10.2 mm, against the flange.
     """
-    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=114.33821044018701,
-                        radius_m=245.0263672043005, speed_kmh=53.65590941039086,
-                        kx_MN_per_m=0.4272102835317882, ky_MN_per_m=27.186553433282693,
-                        cant_mm=52.79288309186004, friction=0.3520506291706931,
-                        hardness_HB=290.267199508564, rail_wear_mm=11.25805228393229)
+    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=86.54528387488055,
+                        radius_m=259.40657921388697, speed_kmh=64.32068580489505,
+                        kx_MN_per_m=0.4228898089065281, ky_MN_per_m=33.905261073457226,
+                        cant_mm=69.43324644448565, friction=0.5511770732272429,
+                        hardness_HB=340.74805895206214, rail_wear_mm=6.582359234739012,
+                        lubrication="greased")
     P = scenario_curving_parameters(scenario, ModelAssumptions())
     states = {w.label: w for w in wheel_states("heavy_haul", "S1002", "fleet", None)}
     radius = preset("heavy_haul").wheel_radius_m

@@ -108,3 +108,25 @@ def test_without_the_curve_shape_the_nodes_are_the_straight_track_offsets():
     # track (1.05 against 1.83 mm at the outer node), away from it more.
     assert offsets[-1] < 0.7 * straight[-1]
     assert -offsets[0] > 2 * offsets[-1]
+
+
+# The time-domain tier's standard deviation of the passenger's leading wheelset's
+# shift to the rails [mm] (QN1, one new S1002, the run-in table's rails, 80 mm of cant,
+# 70 mm of deficiency, three seeds of 500 m of circular curve;
+# benchmarks/bench_scatter_shape.py, README "Contact scatter").
+TIME_DOMAIN_SPREAD_MM = {1100.0: 0.12, 2500.0: 1.17, 4000.0: 1.47}
+
+
+@pytest.mark.parametrize("radius_m", sorted(TIME_DOMAIN_SPREAD_MM))
+def test_the_curve_spread_follows_the_time_domain_tier(radius_m):
+    scenario = highfi.Scenario(vehicle="passenger", radius_m=radius_m, cant_mm=80.0,
+                               speed_kmh=min(160.0, math.sqrt(150.0 * radius_m / 11.8)),
+                               wheel_population="single")
+    shifts = np.array([n["shift_mm"] for n in highfi.simulate(scenario).node_records])
+    spread, reference = shifts.std(), TIME_DOMAIN_SPREAD_MM[radius_m]
+    if radius_m > 2000.0:
+        assert spread == pytest.approx(reference, rel=0.2)
+    else:
+        # Held at the flange root: a fraction of the straight track's 1.14 mm, as in
+        # the time domain (the kinematic mapping narrows it further: 0.05 mm).
+        assert spread < 0.3 * scenario.lateral_sigma_mm and spread < 2 * reference

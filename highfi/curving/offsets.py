@@ -28,7 +28,8 @@ from highfi.curving.model import residual
 from highfi.curving.solver import jacobian
 from highfi.geometry import FIELDS
 
-__all__ = ["flange_limits_mm", "rolling_radius_difference_mm", "offset_state", "solve_offset_state", "OFFSET_TOLERANCE"]
+__all__ = ["flange_limits_mm", "rolling_radius_difference_mm", "offset_state",
+           "solve_offset_state", "OFFSET_TOLERANCE"]
 
 _GAP = FIELDS.index("gap_mm")
 _ANGLE = FIELDS.index("contact_angle_rad")

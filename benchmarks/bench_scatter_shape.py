@@ -1,0 +1,117 @@
+"""Benchmark: the contact scatter's shape in curves, quasi-static against the time-domain tier.
+
+For every vehicle preset in curves of R 1100, 2500 and 4000 m (80 mm of
+cant, 70 mm of cant deficiency, speed at most 160 km/h, QN1, one new S1002
+on the run-in table's rails) prints:
+
+- the time-domain tier's (:func:`highfi.dynamics.run`, three seeds of 500 m
+  of circular curve after its transition, the first 30 m of it left out)
+  standard deviation of the leading wheelset's shift to the rails on the
+  high rail, and its 16th and 84th percentiles about the median;
+- the straight-track standard deviation of the scatter table (what the
+  quasi-static tier applied about the equilibrium before it followed the
+  curve);
+- the quasi-static tier's seven offsets mapped onto the curve's
+  rolling-radius difference (:mod:`highfi.scatter_shape`, the leading
+  wheelset, held at the flange limit): their standard deviation and the
+  second and sixth nodes' offsets (the 16th and 84th percentiles' bins);
+
+and the geometric mean and largest ratio between each spread and the
+time-domain one.  About 8 minutes on one core.
+
+Run: ``python benchmarks/bench_scatter_shape.py``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+import highfi
+from highfi.assumptions import ModelAssumptions
+from highfi.curving import solve_curving
+from highfi.curving.offsets import flange_limits_mm
+from highfi.curving_inputs import scenario_curving_parameters
+from highfi.dynamics import Track, run
+from highfi.scatter import offset_bin_samples
+from highfi.scatter_shape import SAMPLES_PER_BIN, curve_offsets_mm, reference_conicity
+from highfi.scenario_geometry import scenario_geometry
+from highfi.vehicle import PRESETS, preset
+
+RADII_M = (1100.0, 2500.0, 4000.0)
+SEEDS = (1, 2, 3)
+CANT_MM = 80.0
+CURVE_M = 500.0
+# Start of the circular curve left out of the time-domain statistics [m].
+SETTLING_M = 30.0
+
+
+def speed_kmh(radius_m: float) -> float:
+    """Speed of 70 mm of cant deficiency at 80 mm of cant, at most 160 km/h."""
+    return min(160.0, math.sqrt((CANT_MM + 70.0) * radius_m / 11.8))
+
+
+def time_domain_shifts_mm(vehicle: str, radius_m: float) -> np.ndarray:
+    """The leading wheelset's shift to the rails over the circular curve, every seed."""
+    shifts = []
+    for seed in SEEDS:
+        result = run(vehicle, Track.curve(radius_m, CANT_MM, curve_m=CURVE_M,
+                                          track_quality="QN1", seed=seed),
+                     speed_kmh(radius_m), rail_state="run_in", output_step_m=0.5)
+        start, end = [s[1:] for s in result.track.sections if s[0] == "curve"][0]
+        wheels = result.wheels
+        chosen = wheels[(wheels.wheelset == 1) & (wheels.rail == "high")
+                        & (wheels.s_m >= start + SETTLING_M) & (wheels.s_m <= end)]
+        shifts.append(chosen.shift_to_rail_mm.to_numpy())
+    return np.concatenate(shifts)
+
+
+def mapped_shifts_mm(vehicle: str, radius_m: float) -> tuple[np.ndarray, float]:
+    """The quasi-static offset states' shifts of the leading wheelset, and the table's sigma."""
+    scenario = highfi.Scenario(vehicle=vehicle, radius_m=radius_m, cant_mm=CANT_MM,
+                               speed_kmh=speed_kmh(radius_m), wheel_population="single",
+                               track_quality="QN1")
+    assumptions = ModelAssumptions()
+    geometry = scenario_geometry(scenario, preset(vehicle).wheel_radius_m)
+    state, *_ = solve_curving(scenario_curving_parameters(scenario, assumptions), geometry)
+    equilibrium = state[0] * 1e3
+    sigma = scenario.lateral_sigma_mm
+    offsets = curve_offsets_mm(geometry, equilibrium,
+                               offset_bin_samples(sigma, int(assumptions.scatter_nodes),
+                                                  SAMPLES_PER_BIN),
+                               reference_conicity(vehicle, sigma),
+                               assumptions.scatter_stretch_max)
+    low, high = flange_limits_mm(geometry, assumptions.flange_angle_rad)
+    shifts = np.clip(equilibrium + offsets, min(low, equilibrium), max(high, equilibrium))
+    return shifts - equilibrium, sigma
+
+
+def main() -> None:
+    start = time.perf_counter()
+    print("| preset | R [m] | time domain: std [mm] | 16th / 84th about the median [mm] | "
+          "straight track [mm] | mapped: std [mm] | 2nd / 6th node [mm] |")
+    print("|---|---|---|---|---|---|---|")
+    mapped_logs, straight_logs = [], []
+    for vehicle in PRESETS:
+        for radius in RADII_M:
+            dynamic = time_domain_shifts_mm(vehicle, radius)
+            p16, p50, p84 = np.percentile(dynamic, [16, 50, 84])
+            offsets, sigma = mapped_shifts_mm(vehicle, radius)
+            spread, reference = float(offsets.std()), float(dynamic.std())
+            mapped_logs.append(math.log(spread / reference))
+            straight_logs.append(math.log(sigma / reference))
+            print(f"| {vehicle} | {radius:.0f} | {reference:.2f} | {p16 - p50:+.2f} / "
+                  f"{p84 - p50:+.2f} | {sigma:.2f} | {spread:.2f} | {offsets[1]:+.2f} / "
+                  f"{offsets[5]:+.2f} |")
+    for name, logs in (("mapped", mapped_logs), ("straight track", straight_logs)):
+        logs = np.array(logs)
+        print(f"{name}: spread / time domain's, geometric mean of |log| "
+              f"x{math.exp(np.mean(np.abs(logs))):.2f}, "
+              f"largest x{math.exp(np.max(np.abs(logs))):.2f}")
+    print(f"({time.perf_counter() - start:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
