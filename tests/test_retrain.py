@@ -43,13 +43,6 @@ TRUE = Calibration().with_values({"wear_scale": 1.3,
                                   "wlrm_peak_damage": 1.2 * DEFAULT.wlrm_peak_damage}).parameters
 
 
-DAMAGE_INDEX_UNRECOVERED = pytest.mark.xfail(
-    strict=True, reason="through this polynomial surrogate of six curves the fit finds wear "
-    "x1.00, fatigue_alpha_ei x0.91 and the damage index's peak x0.85 against the true x1.3, "
-    "x0.7 and x1.2, and keeps v1 (the shipped network on the example's curves finds x1.00, "
-    "x0.91, x1.49; README, \"Measurements and retraining\")")
-
-
 @pytest.fixture(scope="module")
 def network():
     return load_network(NETWORK)[0]
@@ -103,7 +96,6 @@ def test_split_is_deterministic_and_by_curve():
         split_curves(["a"], 0.3)
 
 
-@DAMAGE_INDEX_UNRECOVERED
 def test_retrain_recovers_the_true_parameters_and_promotes(tmp_path, local_surrogate,
                                                            true_measurements, network):
     ingest(true_measurements, tmp_path / "m.sqlite")
@@ -130,12 +122,6 @@ def test_retrain_recovers_the_true_parameters_and_promotes(tmp_path, local_surro
     assert load_model(store.version_path("v1")).calibration == Calibration()
 
 
-@pytest.mark.xfail(
-    strict=True, reason="on the run-in that ends at 5 MGT or 0.3 mm the fit from measurements "
-    "made with the defaults lands on them (wear x1.002, fatigue_alpha_ei x1.02, the damage "
-    "index's peak x0.985) yet lowers the held-out RMS log error by 0.013, past the 0.01 "
-    "promotion margin: crack depths near the balance of growth and wear move that much with "
-    "parameters this close, and v2 is promoted")
 def test_no_promotion_when_the_candidate_does_not_improve(tmp_path, local_surrogate,
                                                           default_measurements, capsys):
     ingest(default_measurements, tmp_path / "m.sqlite")
