@@ -153,20 +153,22 @@ def test_turned_least_squares_finds_an_equilibrium_every_restart_missed(monkeypa
 
 
 def test_a_wheel_state_starts_from_its_neighbours_equilibria_where_its_own_starts_fail():
-    """A thin-flanged heavy-haul wheel in R 259 m on 6.6 mm of crown wear, greased
-    (scenario 189 of reference_lhs_20000).
+    """A thin-flanged heavy-haul wheel in R 225 m on 4.8 mm of crown wear, wet
+    (scenario 1426 of reference_lhs_20000).
 
     From its own starts and paths, and the least squares after them, the Sd 28.5 mm
-    state stops at a scaled residual of 0.078; started from the equilibrium of the
-    preset's Sd 30.5 mm state (both wheelsets at 8.1-8.3 mm of shift) it converges
-    with both wheelsets at 10.2 mm, against the flange.
+    state stops at a scaled residual of 0.042; started from the equilibrium of the
+    preset's Sd 30.5 mm state (the leading wheelset at 8.2 mm of shift) it converges
+    with both wheelsets at 10.2 mm, against the flange.  (Scenario 189, whose state
+    stopped at 0.078 with the Numba kernels loaded from their cache, converged alone
+    with freshly compiled ones: the two differ in the last digits.)
     """
-    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=86.54528387488055,
-                        radius_m=259.40657921388697, speed_kmh=64.32068580489505,
-                        kx_MN_per_m=0.4228898089065281, ky_MN_per_m=33.905261073457226,
-                        cant_mm=69.43324644448565, friction=0.5511770732272429,
-                        hardness_HB=340.74805895206214, rail_wear_mm=6.582359234739012,
-                        lubrication="greased")
+    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=153.38295540947564,
+                        radius_m=225.13051260539936, speed_kmh=50.69998351364326,
+                        kx_MN_per_m=0.37176129856084494, ky_MN_per_m=7.409475039170279,
+                        cant_mm=16.494335806724315, friction=0.20356177497285205,
+                        hardness_HB=306.97492843171375, rail_wear_mm=4.844879152825127,
+                        lubrication="wet")
     P = scenario_curving_parameters(scenario, ModelAssumptions())
     states = {w.label: w for w in wheel_states("heavy_haul", "S1002", "fleet", None)}
     radius = preset("heavy_haul").wheel_radius_m
