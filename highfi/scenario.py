@@ -187,7 +187,9 @@ class ScenarioResult:
         the equilibrium ``state``, its contact ``points``, ``iterations`` and ``residual``.
     node_records : list of dict
         Per wheel state and offset of the contact scatter: the wheel's label,
-        ``offset_mm``, ``weight`` (probability), the leading wheelset's
+        ``offset_mm`` (from the equilibrium, as mapped onto the curve by
+        :mod:`highfi.scatter_shape`, before the flange limit), ``weight``
+        (probability), the leading wheelset's
         ``shift_mm``, whether the offset state's yaw and torque balances were
         found (``converged``, ``residual``) and the wheel results (T-gamma,
         FI_surf, flange contact, Y/Q).
