@@ -17,7 +17,7 @@ on the run-in table's rails) prints:
   second and sixth nodes' offsets (the 16th and 84th percentiles' bins);
 
 and the geometric mean and largest ratio between each spread and the
-time-domain one.  About 8 minutes on one core.
+time-domain one.  61 s on one core here, Numba's cache warm.
 
 Run: ``python benchmarks/bench_scatter_shape.py``.
 """
