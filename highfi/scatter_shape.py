@@ -87,7 +87,7 @@ def _reference_conicity(vehicle: str, sigma_mm: float) -> float:
     geometry = scenario_geometry(scenario, preset(vehicle).wheel_radius_m)
     difference = rolling_radius_difference_mm(geometry)
     shifts = geometry.shifts_mm
-    # No narrower than two rows of the table's grid.
+    # No narrower than one step of the table's grid each way.
     half = max(sigma_mm, float(shifts[1] - shifts[0]))
     return float((np.interp(half, shifts, difference) - np.interp(-half, shifts, difference))
                  / (4.0 * half))
@@ -97,9 +97,10 @@ def reference_conicity(vehicle: str, sigma_mm: float) -> float:
     """Conicity over which a straight-track scatter of ``sigma_mm`` was measured [-].
 
     The secant ``(dr(sigma) - dr(-sigma)) / (4 sigma)`` of the rolling-radius
-    difference ``dr`` of the preset's wheel (``wheel_profile`` default) on
-    new rails, the pair of the scatter table's runs
-    (:mod:`highfi.dynamics.scatter_calibration`).
+    difference ``dr`` of the scenario's default wheel (new S1002, at the
+    preset's wheel radius) on new rails, the pair of the scatter table's
+    runs (:mod:`highfi.dynamics.scatter_calibration`); over one step of the
+    contact table's grid (0.1 mm) each way where ``sigma_mm`` is smaller.
 
     Parameters
     ----------

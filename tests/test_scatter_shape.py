@@ -88,8 +88,7 @@ def test_bad_inputs_get_one_line_errors():
 
 def test_the_reference_conicity_is_the_secant_of_new_s1002_on_new_uic60():
     # The secant falls with amplitude on this pair (its conicity is highest
-    # about the centre); every preset runs the same S1002, so the same wheel
-    # radius gives the same value.
+    # about the centre).
     values = [reference_conicity("passenger", a) for a in (0.5, 1.0, 2.0, 3.0)]
     assert values == sorted(values, reverse=True)
     assert 0.1 < values[-1] < values[0] < 0.7
