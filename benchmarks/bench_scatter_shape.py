@@ -11,10 +11,11 @@ on the run-in table's rails) prints:
 - the straight-track standard deviation of the scatter table (what the
   quasi-static tier applied about the equilibrium before it followed the
   curve);
-- the quasi-static tier's seven offsets mapped onto the curve's
-  rolling-radius difference (:mod:`highfi.scatter_shape`, the leading
-  wheelset, held at the flange limit): their standard deviation and the
-  second and sixth nodes' offsets (the 16th and 84th percentiles' bins);
+- the quasi-static tier's seven offset states (``highfi.simulate``'s
+  ``node_records``: the offsets mapped onto the curve's rolling-radius
+  difference by :mod:`highfi.scatter_shape`, held at the flange limit), the
+  leading wheelset's shift from its equilibrium: their standard deviation
+  and the second and sixth nodes' (the 16th and 84th percentiles' bins);
 
 and the geometric mean and largest ratio between each spread and the
 time-domain one.  61 s on one core here, Numba's cache warm.
@@ -30,15 +31,8 @@ import time
 import numpy as np
 
 import highfi
-from highfi.assumptions import ModelAssumptions
-from highfi.curving import solve_curving
-from highfi.curving.offsets import flange_limits_mm
-from highfi.curving_inputs import scenario_curving_parameters
 from highfi.dynamics import Track, run
-from highfi.scatter import offset_bin_samples
-from highfi.scatter_shape import SAMPLES_PER_BIN, curve_offsets_mm, reference_conicity
-from highfi.scenario_geometry import scenario_geometry
-from highfi.vehicle import PRESETS, preset
+from highfi.vehicle import PRESETS
 
 RADII_M = (1100.0, 2500.0, 4000.0)
 SEEDS = (1, 2, 3)
@@ -69,23 +63,14 @@ def time_domain_shifts_mm(vehicle: str, radius_m: float) -> np.ndarray:
 
 
 def mapped_shifts_mm(vehicle: str, radius_m: float) -> tuple[np.ndarray, float]:
-    """The quasi-static offset states' shifts of the leading wheelset, and the table's sigma."""
+    """The quasi-static offset states' shifts of the leading wheelset from its
+    equilibrium [mm] (one new S1002), and the table's sigma [mm]."""
     scenario = highfi.Scenario(vehicle=vehicle, radius_m=radius_m, cant_mm=CANT_MM,
                                speed_kmh=speed_kmh(radius_m), wheel_population="single",
                                track_quality="QN1")
-    assumptions = ModelAssumptions()
-    geometry = scenario_geometry(scenario, preset(vehicle).wheel_radius_m)
-    state, *_ = solve_curving(scenario_curving_parameters(scenario, assumptions), geometry)
-    equilibrium = state[0] * 1e3
-    sigma = scenario.lateral_sigma_mm
-    offsets = curve_offsets_mm(geometry, equilibrium,
-                               offset_bin_samples(sigma, int(assumptions.scatter_nodes),
-                                                  SAMPLES_PER_BIN),
-                               reference_conicity(vehicle, sigma),
-                               assumptions.scatter_stretch_max)
-    low, high = flange_limits_mm(geometry, assumptions.flange_angle_rad)
-    shifts = np.clip(equilibrium + offsets, min(low, equilibrium), max(high, equilibrium))
-    return shifts - equilibrium, sigma
+    result = highfi.simulate(scenario)
+    shifts = np.array([node["shift_mm"] for node in result.node_records])
+    return shifts - result.values["lateral_shift_mm"], scenario.lateral_sigma_mm
 
 
 def main() -> None:

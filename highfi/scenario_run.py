@@ -66,8 +66,8 @@ class _Run:
         self.conicity = (reference_conicity(scenario.vehicle, scenario.lateral_sigma_mm)
                          if assumptions.scatter_follows_curve and scenario.lateral_sigma_mm > 0
                          else None)
-        self.bin_samples_mm = offset_bin_samples(scenario.lateral_sigma_mm,
-                                                 int(assumptions.scatter_nodes), SAMPLES_PER_BIN)
+        self.bin_samples_mm = (None if self.conicity is None else offset_bin_samples(
+            scenario.lateral_sigma_mm, int(assumptions.scatter_nodes), SAMPLES_PER_BIN))
         self.high_load = 0.5 * scenario.axle_load_kN * 1e3 * (
             1 + 2 * scenario.lateral_acceleration_m_per_s2 * self.vehicle.cg_height_m
             / (GRAVITY_M_PER_S2 * TRACK_BASE_M))
