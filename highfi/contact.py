@@ -75,7 +75,8 @@ def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi:
     ----------
     point : ndarray
         One contact point of a contact-geometry row (:data:`highfi.geometry.FIELDS`
-        and the separation samples), as from :meth:`ContactGeometry.interpolate`.
+        and, for ``normal="non-hertzian"``, the separation samples), as from
+        :meth:`ContactGeometry.interpolate`.
     normal_force_N, friction : float
         Normal force [N] and coefficient of friction.
     xi, eta, phi : float
@@ -101,6 +102,11 @@ def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi:
         contact point), ``normal_converged`` (False where the non-Hertzian
         force iteration missed its tolerance, or where the separation window
         held no patch around its minimum and Hertz's ellipse stands in).
+
+    Raises
+    ------
+    ValueError
+        For ``normal="non-hertzian"`` on a point without separation samples.
 
     References
     ----------
@@ -144,6 +150,9 @@ def contact_patch(point: np.ndarray, normal_force_N: float, friction: float, xi:
                                   values["curvature_rail_per_m"])
     patch = None
     if normal == "non-hertzian":
+        if len(point) <= SEPARATION_COLUMN:
+            raise ValueError("the non-Hertzian patch needs the separation samples: build the "
+                             "contact table with contact_geometry(..., separation=True)")
         separation_m = np.asarray(point[SEPARATION_COLUMN:], dtype=float) * 1e-3
         patch = nonhertzian_patch(separation_m, SEPARATION_STEP_MM * 1e-3, float(A),
                                   normal_force_N, ny=ny)

@@ -109,6 +109,11 @@ _ROLL_ITERATIONS = 80
 _ROLL_TOLERANCE_MM = 1e-10
 # A second minimum must be the lowest gap within this half-window [grid points].
 _LOCAL_MIN_WINDOW = 10
+# The roll at a shift is solved on the wheel points whose gap at the previous
+# shift lay within this of that side's minimum [mm], then checked on all of
+# them: between neighbouring shifts of the table (0.1 mm) a gap moves by a
+# fraction of a millimetre.
+_CANDIDATE_GAP_MM = 1.0
 
 
 @dataclass(frozen=True)
@@ -121,11 +126,13 @@ class ContactGeometry:
         Lateral shifts of the wheelset, uniform grid [mm].
     roll_rad : ndarray, shape (n,)
         Roll angle of the wheelset at each shift [rad].
-    values : ndarray, shape (n, 2, 2, len(FIELDS) + SEPARATION_POINTS)
+    values : ndarray, shape (n, 2, 2, F)
         Per shift, side (0 left, 1 right) and contact point (0 tread side,
         1 second point towards the flange) the quantities named in
-        :data:`FIELDS`, then the separation samples (:data:`SEPARATION_COLUMN`);
-        absent points have ``present = 0`` and NaN elsewhere.
+        :data:`FIELDS`, then, in a table built with separations, the
+        separation samples (:data:`SEPARATION_COLUMN`; ``F = len(FIELDS) +
+        SEPARATION_POINTS``, else ``len(FIELDS)``); absent points have
+        ``present = 0`` and NaN elsewhere.
     track : dict
         The track and wheelset dimensions used.
     wheel_names, rail_names : tuple of str
@@ -138,6 +145,11 @@ class ContactGeometry:
     track: dict
     wheel_names: tuple
     rail_names: tuple
+
+    @property
+    def has_separation(self) -> bool:
+        """Whether the table holds the separation samples of the non-Hertzian patch."""
+        return self.values.shape[-1] > SEPARATION_COLUMN
 
     def field(self, name: str) -> np.ndarray:
         """One quantity of :data:`FIELDS` for every shift, side and point, shape (n, 2, 2)."""
@@ -458,6 +470,55 @@ def _side_gaps(shift_mm, roll, sign, wheel_y, wheel_z, rail_y0, rail_step, rail_
 
 
 @njit(cache=True)
+def _candidate_min_gap(shift_mm, roll, sign, candidates, count, wheel_y, wheel_z, rail_y0,
+                       rail_step, rail_z, wheel_offset_mm, rail_offset_mm, radius_mm):
+    """Smallest gap of one side over the wheel points ``candidates[:count]`` [mm].
+
+    The same gaps as :func:`_side_gaps`, without storing them.
+    """
+    c = np.cos(roll)
+    s = np.sin(roll)
+    n_rail = rail_z.size
+    best = np.inf
+    for m in range(count):
+        k = candidates[m]
+        yw = sign * (wheel_offset_mm + wheel_y[k])
+        zw = radius_mm + wheel_z[k]
+        Y = shift_mm + c * yw + s * zw
+        Z = -s * yw + c * zw
+        pos = (sign * Y - rail_offset_mm - rail_y0) / rail_step
+        i = int(np.floor(pos))
+        if i < 0 or i >= n_rail - 1:
+            continue
+        t = pos - i
+        gap = (1.0 - t) * rail_z[i] + t * rail_z[i + 1] - Z
+        if gap < best:
+            best = gap
+    return best
+
+
+@njit(cache=True)
+def _select_candidates(gaps, margin_mm, candidates):
+    """Indices of the finite gaps within ``margin_mm`` of the smallest into ``candidates``;
+    returns how many."""
+    low = _nan_argmin(gaps)[1]
+    count = 0
+    for k in range(gaps.size):
+        if gaps[k] <= low + margin_mm:
+            candidates[count] = k
+            count += 1
+    return count
+
+
+@njit(cache=True)
+def _all_candidates(candidates):
+    """Every wheel point into ``candidates``; returns how many."""
+    for k in range(candidates.size):
+        candidates[k] = k
+    return candidates.size
+
+
+@njit(cache=True)
 def _nan_argmin(values):
     best = np.inf
     index = -1
@@ -470,37 +531,45 @@ def _nan_argmin(values):
 
 @njit(cache=True)
 def _roll_mismatch(shift_mm, roll, args_left, args_right, gaps_l, pos_l, gaps_r, pos_r):
-    """Left minus right minimum gap at a roll angle [mm]; rises with the roll."""
+    """Left minus right minimum gap at a roll angle [mm]; rises with the roll.
+
+    Evaluates every wheel point and leaves the gaps in the arrays."""
     _side_gaps(shift_mm, roll, 1.0, *args_left, gaps_l, pos_l)
     _side_gaps(shift_mm, roll, -1.0, *args_right, gaps_r, pos_r)
     return _nan_argmin(gaps_l)[1] - _nan_argmin(gaps_r)[1]
 
 
 @njit(cache=True)
-def _solve_roll(shift_mm, guess, args_left, args_right, gaps_l, pos_l, gaps_r, pos_r):
-    """Roll angle at which both wheels touch; returns (roll, common minimum gap).
+def _candidate_mismatch(shift_mm, roll, args_left, args_right, cand_l, count_l, cand_r,
+                        count_r):
+    """:func:`_roll_mismatch` over the candidate wheel points only [mm]."""
+    return (_candidate_min_gap(shift_mm, roll, 1.0, cand_l, count_l, *args_left)
+            - _candidate_min_gap(shift_mm, roll, -1.0, cand_r, count_r, *args_right))
+
+
+@njit(cache=True)
+def _secant_roll(shift_mm, guess, args_left, args_right, cand_l, count_l, cand_r, count_r):
+    """Roll angle at which the candidate points of both wheels touch [rad].
 
     Lifting the left wheel (roll > 0) opens the left gap and closes the right
-    one, so the gap mismatch rises with the roll: secant steps from ``guess``
-    (the previous shift's roll), kept inside a bracket that bisection
-    shrinks whenever a secant step would leave it.
+    one, so the gap mismatch rises with the roll: secant steps from
+    ``guess``, kept inside a bracket that bisection shrinks whenever a secant
+    step would leave it.
     """
     lo = -_ROLL_LIMIT
     hi = _ROLL_LIMIT
     x0 = guess
-    f0 = _roll_mismatch(shift_mm, x0, args_left, args_right, gaps_l, pos_l, gaps_r, pos_r)
+    f0 = _candidate_mismatch(shift_mm, x0, args_left, args_right, cand_l, count_l, cand_r,
+                             count_r)
     x1 = guess + 1e-5
-    # Whether the gap arrays hold the gaps at x1 (they do after a converged
-    # iteration, which needs no evaluation more).
-    evaluated = False
     for _ in range(_ROLL_ITERATIONS):
         if f0 < 0.0:
             lo = max(lo, x0)
         else:
             hi = min(hi, x0)
-        f1 = _roll_mismatch(shift_mm, x1, args_left, args_right, gaps_l, pos_l, gaps_r, pos_r)
+        f1 = _candidate_mismatch(shift_mm, x1, args_left, args_right, cand_l, count_l,
+                                 cand_r, count_r)
         if abs(f1) < _ROLL_TOLERANCE_MM or hi - lo < 1e-13:
-            evaluated = True
             break
         if f1 < 0.0:
             lo = max(lo, x1)
@@ -511,9 +580,33 @@ def _solve_roll(shift_mm, guess, args_left, args_right, gaps_l, pos_l, gaps_r, p
             x2 = 0.5 * (lo + hi)
         x0, f0 = x1, f1
         x1 = x2
-    if not evaluated:
-        _roll_mismatch(shift_mm, x1, args_left, args_right, gaps_l, pos_l, gaps_r, pos_r)
-    return x1, min(_nan_argmin(gaps_l)[1], _nan_argmin(gaps_r)[1])
+    return x1
+
+
+@njit(cache=True)
+def _solve_roll(shift_mm, guess, args_left, args_right, gaps_l, pos_l, gaps_r, pos_r,
+                cand_l, cand_r, counts):
+    """Roll angle at which both wheels touch; returns (roll, common minimum gap).
+
+    The secant steps (:func:`_secant_roll`) run on the candidate points
+    ``cand_l[:counts[0]]`` and ``cand_r[:counts[1]]``; the gaps of every
+    point at the roll found then confirm it (each side's smallest gap is a
+    candidate's), or the steps are repeated on every point.  The gap arrays
+    are left holding every point's gap at the roll returned, and the
+    candidates are replaced by those of this shift.
+    """
+    roll = _secant_roll(shift_mm, guess, args_left, args_right, cand_l, counts[0], cand_r,
+                        counts[1])
+    mismatch = _roll_mismatch(shift_mm, roll, args_left, args_right, gaps_l, pos_l, gaps_r, pos_r)
+    if not abs(mismatch) < _ROLL_TOLERANCE_MM and counts[0] + counts[1] < gaps_l.size + gaps_r.size:
+        counts[0] = _all_candidates(cand_l)
+        counts[1] = _all_candidates(cand_r)
+        roll = _secant_roll(shift_mm, guess, args_left, args_right, cand_l, counts[0], cand_r,
+                            counts[1])
+        _roll_mismatch(shift_mm, roll, args_left, args_right, gaps_l, pos_l, gaps_r, pos_r)
+    counts[0] = _select_candidates(gaps_l, _CANDIDATE_GAP_MM, cand_l)
+    counts[1] = _select_candidates(gaps_r, _CANDIDATE_GAP_MM, cand_r)
+    return roll, min(_nan_argmin(gaps_l)[1], _nan_argmin(gaps_r)[1])
 
 
 @njit(cache=True)
@@ -579,7 +672,8 @@ def _store_point(out, k, gaps, rail_pos, common, wheel_y, wheel_z, wheel_kappa, 
     out[_WHEEL_Y] = _lerp(wheel_y, k, offset)
     out[_K_WHEEL] = _lerp(wheel_kappa, k, offset)
     out[_K_RAIL] = _interp_uniform(rail_y0, rail_step, rail_kappa, u)
-    _store_separation(out, k, u, gap, gaps, rail_pos, np.cos(out[_ANGLE]))
+    if out.size > SEPARATION_COLUMN:
+        _store_separation(out, k, u, gap, gaps, rail_pos, np.cos(out[_ANGLE]))
 
 
 @njit(cache=True)
@@ -590,15 +684,15 @@ def _store_separation(out, k, u_contact, gap_contact, gaps, rail_pos, cos_d):
     point becomes the normal separation ``(g - g_c) cos(delta)`` at
     ``s = dY / cos(delta)`` along the contact plane (exact to second order
     for surfaces tangent at the contact point).  The wheel points are
-    ordered by their rail coordinate, so a short walk from ``k`` finds each
-    sample's neighbours; beyond either profile the separation is
-    :data:`highfi.nonhertz.NO_SURFACE_MM`.
+    ordered by their rail coordinate, so one walk, from ``k`` down to the
+    first sample and on upwards, finds each sample's neighbours; beyond
+    either profile the separation is :data:`highfi.nonhertz.NO_SURFACE_MM`.
     """
     n = gaps.size
     half = SEPARATION_POINTS // 2
+    i = k
     for j in range(SEPARATION_POINTS):
         u = u_contact + (j - half) * SEPARATION_STEP_MM * cos_d
-        i = k
         while i > 0 and np.isfinite(rail_pos[i]) and rail_pos[i] > u:
             i -= 1
         while i < n - 2 and np.isfinite(rail_pos[i + 1]) and rail_pos[i + 1] < u:
@@ -656,10 +750,15 @@ def _table_kernel(shifts_mm, wheel_left, wheel_right, rail_left, rail_right, off
     pos_r = np.empty(wy_r.size)
     args_l = (wy_l, wz_l, ry0_l, rstep_l, rz_l, wheel_offset, rail_offset_l, radius_mm)
     args_r = (wy_r, wz_r, ry0_r, rstep_r, rz_r, wheel_offset, rail_offset_r, radius_mm)
+    # Every wheel point is a candidate at the first shift.
+    cand_l = np.empty(wy_l.size, dtype=np.int64)
+    cand_r = np.empty(wy_r.size, dtype=np.int64)
+    counts = np.array([_all_candidates(cand_l), _all_candidates(cand_r)])
     for n in range(shifts_mm.size):
-        guess = roll_out[n - 1] if n > 0 else 0.0
+        # The roll extrapolated from the two previous shifts.
+        guess = 2.0 * roll_out[n - 1] - roll_out[n - 2] if n > 1 else (roll_out[0] if n else 0.0)
         roll, common = _solve_roll(shifts_mm[n], guess, args_l, args_r, gaps_l, pos_l, gaps_r,
-                                   pos_r)
+                                   pos_r, cand_l, cand_r, counts)
         roll_out[n] = roll
         _side_points(values[n, 0], gaps_l, pos_l, common, max_gap, min_sep_points, wy_l, wz_l,
                      wk_l, ry0_l, rstep_l, rs_l, rk_l, radius_mm)
@@ -726,7 +825,8 @@ def _check_track(track):
     return merged
 
 
-def contact_geometry(wheel, rail, shifts_mm=None, **track) -> ContactGeometry:
+def contact_geometry(wheel, rail, shifts_mm=None, *, separation: bool = True,
+                     **track) -> ContactGeometry:
     """Tabulate the contact geometry of a wheelset over its lateral shift.
 
     Parameters
@@ -740,6 +840,11 @@ def contact_geometry(wheel, rail, shifts_mm=None, **track) -> ContactGeometry:
     shifts_mm : array_like, optional
         Uniform, increasing grid of lateral shifts [mm]; default -12 to
         12 mm in 0.1 mm steps.
+    separation : bool
+        Whether to store each point's separation samples, which only the
+        non-Hertzian patch (:mod:`highfi.nonhertz`) uses: they are 161 of
+        the 169 numbers per point, so a table without them takes a
+        twentieth of the memory and blends twenty times faster.
     **track
         Any of :data:`TRACK_DEFAULTS`: ``gauge_mm`` (1435), ``gauge_depth_mm``
         (14), ``back_to_back_mm`` (1360), ``wheel_radius_m`` (0.46),
@@ -807,7 +912,8 @@ def contact_geometry(wheel, rail, shifts_mm=None, **track) -> ContactGeometry:
                           np.ascontiguousarray(resampled.curvature_per_m())))
     wheel_offset = 0.5 * params["back_to_back_mm"] + TAPE_CIRCLE_FROM_FLANGE_BACK_MM
     roll = np.empty(shifts_mm.size)
-    values = np.empty((shifts_mm.size, 2, 2, len(FIELDS) + SEPARATION_POINTS))
+    values = np.empty((shifts_mm.size, 2, 2,
+                       len(FIELDS) + (SEPARATION_POINTS if separation else 0)))
     _table_kernel(shifts_mm, wheel_data[0], wheel_data[1], rail_data[0], rail_data[1],
                   (wheel_offset, rail_offsets[0], rail_offsets[1]),
                   params["wheel_radius_m"] * 1e3, params["max_gap_mm"],

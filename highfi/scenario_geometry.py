@@ -39,17 +39,31 @@ def _prepared_wheel(wheel_spec: str, flange_thickness_mm: float | None):
 
 @lru_cache(maxsize=512)
 def _geometry_at_level(wheel_spec: str, flange_thickness_mm: float | None, rail_spec: str,
-                       level: int, wheel_radius_m: float):
+                       level: int, wheel_radius_m: float, separation: bool):
     """Contact table for crown wear ``level * WEAR_LEVEL_STEP_MM``."""
-    wheel, rail = _prepared_wheel(wheel_spec, flange_thickness_mm), prepared_rail(rail_spec)
-    if level > 0:
-        rail = rail.with_crown_wear(level * WEAR_LEVEL_STEP_MM)
-    return contact_geometry(wheel, rail, wheel_radius_m=wheel_radius_m,
-                            rail_inclination_rad=RAIL_INCLINATION_RAD)
+    return contact_geometry(_prepared_wheel(wheel_spec, flange_thickness_mm),
+                            _crown_worn_rail(rail_spec, level), wheel_radius_m=wheel_radius_m,
+                            rail_inclination_rad=RAIL_INCLINATION_RAD, separation=separation)
+
+
+@lru_cache(maxsize=64)
+def _crown_worn_rail(rail_spec: str, level: int) -> Profile:
+    """The prepared rail ``rail_spec`` less ``level * WEAR_LEVEL_STEP_MM`` of crown wear."""
+    rail = prepared_rail(rail_spec)
+    return rail.with_crown_wear(level * WEAR_LEVEL_STEP_MM) if level > 0 else rail
+
+
+# The run-in rails of every entry of the run-in table at every crown-wear
+# level for the four presets: 4 x 10 x 25 pairs, each shared by the tables of
+# all the preset's wheel states.
+@lru_cache(maxsize=1024)
+def _run_in_rails(rail_spec: str, level: int, vehicle: str, entry: int) -> tuple[Profile, Profile]:
+    """The high and low rail of a run-in table entry on crown wear ``level`` steps."""
+    return node_rails(vehicle, entry, _crown_worn_rail(rail_spec, level))
 
 
 def _geometry_of_pair(wheel_spec: str, flange_thickness_mm: float | None, high: Profile,
-                      low: Profile, wheel_radius_m: float):
+                      low: Profile, wheel_radius_m: float, separation: bool):
     """Contact table on a given (high, low) pair of prepared rails.
 
     Gauge-face wear moves a rail's gauge point towards the field side
@@ -61,7 +75,7 @@ def _geometry_of_pair(wheel_spec: str, flange_thickness_mm: float | None, high: 
     return contact_geometry(_prepared_wheel(wheel_spec, flange_thickness_mm), (high, low),
                             wheel_radius_m=wheel_radius_m,
                             rail_inclination_rad=RAIL_INCLINATION_RAD,
-                            gauge_mm=TRACK_GAUGE_MM + widening)
+                            gauge_mm=TRACK_GAUGE_MM + widening, separation=separation)
 
 
 #: The table on a pair of rails, cached per profile object.
@@ -69,18 +83,17 @@ _geometry_on_rails = lru_cache(maxsize=16)(_geometry_of_pair)
 
 
 # Every entry of the run-in table at every crown-wear level for every wheel state of
-# the presets: 10 x 25 x 13 tables of about 0.1 MB; a smaller LRU cache thrashes on a
-# design of experiments, whose scenarios come in random order.
+# the presets: 10 x 25 x 13 tables of 0.06 MB (1.3 MB with separation samples); a
+# smaller LRU cache thrashes on a design of experiments, whose scenarios come in
+# random order.
 @lru_cache(maxsize=4096)
 def _geometry_at_run_in_entry(wheel_spec: str, flange_thickness_mm: float | None,
                               rail_spec: str, level: int, vehicle: str, entry: int,
-                              wheel_radius_m: float):
+                              wheel_radius_m: float, separation: bool):
     """Contact table on the rails of a run-in table entry, crown wear ``level`` steps."""
-    rail = prepared_rail(rail_spec)
-    if level > 0:
-        rail = rail.with_crown_wear(level * WEAR_LEVEL_STEP_MM)
-    high, low = node_rails(vehicle, entry, rail)
-    return _geometry_of_pair(wheel_spec, flange_thickness_mm, high, low, wheel_radius_m)
+    high, low = _run_in_rails(rail_spec, level, vehicle, entry)
+    return _geometry_of_pair(wheel_spec, flange_thickness_mm, high, low, wheel_radius_m,
+                             separation)
 
 
 @lru_cache(maxsize=16)
@@ -111,22 +124,28 @@ def scenario_geometry(scenario, wheel_radius_m: float, wheel: WheelState | None 
         The high and the low rail, prepared (:func:`prepared_rail`, or worn
         from it by :func:`highfi.profiles.remove_wear`), in place of the
         scenario's ``rail_profile`` and crown wear.
+
+    The table holds the separation samples (``separation=True`` of
+    :func:`highfi.geometry.contact_geometry`) only for
+    ``scenario.normal="non-hertzian"``, the one model that uses them.
     """
     spec, thickness = ((scenario.wheel_profile, None) if wheel is None
                        else (wheel.profile, wheel.flange_thickness_mm))
+    separation = scenario.normal == "non-hertzian"
     if rails is not None:
-        return _geometry_on_rails(spec, thickness, rails[0], rails[1], wheel_radius_m)
+        return _geometry_on_rails(spec, thickness, rails[0], rails[1], wheel_radius_m,
+                                  separation)
     if scenario.rail_state == "run_in":
         def at_level(level):
             return _blended([(_geometry_at_run_in_entry(spec, thickness, scenario.rail_profile,
                                                         level, scenario.vehicle, entry,
-                                                        wheel_radius_m), weight)
+                                                        wheel_radius_m, separation), weight)
                              for entry, weight in curvature_weights(scenario.vehicle,
                                                                     scenario.curvature_per_m)])
     else:
         def at_level(level):
             return _geometry_at_level(spec, thickness, scenario.rail_profile, level,
-                                      wheel_radius_m)
+                                      wheel_radius_m, separation)
     pos = scenario.rail_wear_mm / WEAR_LEVEL_STEP_MM
     level = int(math.floor(pos))
     t = pos - level

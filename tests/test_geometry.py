@@ -132,6 +132,44 @@ def test_measured_profiles_give_continuous_tables(wheel_name):
     assert 0.8 < np.nanmax(angle) < math.radians(80)
 
 
+@pytest.mark.parametrize("wheel_name", ["S1002", "avg_wheel", "Car7216_0001r"])
+@pytest.mark.parametrize("rail_name", ["UIC60", "avg_HR"])
+def test_both_wheels_touch_their_rails_at_every_shift(wheel_name, rail_name):
+    """Rigid contact: at every shift each side's lowest gap is zero, across the contact jumps.
+
+    The roll is solved on the wheel points near the previous shift's contact
+    and checked on all of them; the average wheel on UIC60 jumps 8 mm from
+    the tread to the flange root between two shifts (-8.7 and -8.6 mm), where
+    the check must find the new contact.
+    """
+    wheel = measured(wheel_name) if wheel_name != "S1002" else standard(wheel_name)
+    rail = measured(rail_name) if rail_name != "UIC60" else standard(rail_name)
+    geometry = contact_geometry(wheel, rail)
+    gap = np.where(geometry.field("present") > 0, geometry.field("gap_mm"), np.inf)
+    assert np.all(gap.min(axis=2) <= 1e-9)
+    wheel_y = geometry.carrying_point("wheel_contact_y_mm")
+    assert np.abs(np.diff(wheel_y, axis=0)).max() > 5.0  # a jump along the wheel is crossed
+
+
+def test_tables_without_separation_samples_hold_the_same_points():
+    """The separation samples serve the non-Hertzian patch alone; leaving them out
+    changes nothing else, and that patch then asks for them."""
+    from highfi.contact import contact_patch
+    from highfi.geometry import SEPARATION_COLUMN
+
+    wheel, rail = standard("S1002"), standard("UIC60")
+    full = contact_geometry(wheel, rail)
+    lean = contact_geometry(wheel, rail, separation=False)
+    assert full.has_separation and not lean.has_separation
+    assert lean.values.shape[-1] == len(FIELDS) == SEPARATION_COLUMN
+    np.testing.assert_array_equal(lean.values, full.values[..., :len(FIELDS)])
+    np.testing.assert_array_equal(lean.roll_rad, full.roll_rad)
+    point = lean.interpolate(0.0)[0, 0]
+    assert contact_patch(point, 50e3, 0.3, 0.0, -2e-3, 0.0)[1]["a_mm"] > 0
+    with pytest.raises(ValueError, match="separation samples"):
+        contact_patch(point, 50e3, 0.3, 0.0, -2e-3, 0.0, normal="non-hertzian")
+
+
 def test_different_left_and_right_rails():
     worn_left = contact_geometry(standard("S1002"), (measured("avg_HR"), standard("UIC60")))
     assert worn_left.rail_names == ("avg_HR", "UIC60")
