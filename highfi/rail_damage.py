@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from highfi.assumptions import ModelAssumptions
 from highfi.constants import GRAVITY_M_PER_S2
@@ -85,7 +86,7 @@ def _patches_one_by_one(scenario, fields, geometry_points, hardness, params) -> 
     """Each point's patch through :func:`highfi.contact.contact_patch` and
     :func:`highfi.damage.archard_wear`: any normal and tangential model."""
     patches, wears = [], []
-    for f, geometry_point in zip(fields, geometry_points):
+    for f, geometry_point in zip(fields.rows(), geometry_points):
         patch, _ = contact_patch(geometry_point, f["normal_force_N"], f["mu"], f["xi"], f["eta"],
                                  f["phi_per_m"], normal=scenario.normal, bound="elliptic",
                                  tangential=scenario.tangential)
@@ -102,12 +103,10 @@ def _patches_one_by_one(scenario, fields, geometry_points, hardness, params) -> 
 def _hertz_patches(scenario, fields, geometry_points, hardness, params) -> PatchWear:
     """The same for Hertz's ellipse and FASTSIM, all points in one compiled call
     (:func:`highfi.patch_wear.hertz_patches_wear`)."""
-    geometry = np.array([[point[FIELDS.index(name)] for name in _CURVATURE_FIELDS]
-                         for point in geometry_points])
-    loads, friction = (np.array([f[name] for f in fields]) for name in ("normal_force_N", "mu"))
-    creep = np.array([[f["xi"], f["eta"], f["phi_per_m"]] for f in fields])
-    return hertz_patches_wear(geometry, loads, friction, creep, scenario.speed_m_per_s, hardness,
-                              jendel_table(params, "dry"))
+    geometry = np.array(geometry_points)[:, [FIELDS.index(name) for name in _CURVATURE_FIELDS]]
+    creep = np.column_stack([fields[name] for name in ("xi", "eta", "phi_per_m")])
+    return hertz_patches_wear(geometry, fields["normal_force_N"], fields["mu"], creep,
+                              scenario.speed_m_per_s, hardness, jendel_table(params, "dry"))
 
 
 def patches_damage(scenario, points, geometry_points, params: DamageParameters,
@@ -146,36 +145,71 @@ def patches_damage(scenario, points, geometry_points, params: DamageParameters,
     if not points:
         return []
     hardness = hardness_pa(scenario.hardness_HB)
-    fields = [dict(zip(POINT_FIELDS, point)) for point in points]
+    fields = _PointColumns(points)
     solve = (_hertz_patches if (scenario.normal, scenario.tangential) == ("hertz", "fastsim")
              else _patches_one_by_one)
     wear = solve(scenario, fields, geometry_points, hardness, params)
-    area = wear.area_mm2
-    records = []
-    for n, f in enumerate(fields):
-        # Lubrication scales every wear coefficient of the map alike.
-        factor = _wear_factor(scenario, f["contact_angle_rad"], params, assumptions)
-        records.append({
-            "wear_area_mm2": area[n] * factor,
-            # Strip centres on the rail profile's lateral axis [mm].
-            "rail_y_mm": f["rail_contact_y_mm"]
-            + wear.strip_y_m[n] * 1e3 * math.cos(f["contact_angle_rad"]),
-            "depth_mm": wear.depth_m[n] * 1e3 * factor,
-            # Each strip's share of the patch's most loaded strip [-].
-            "load_share": wear.load_share[n],
-            "contact_angle_rad": f["contact_angle_rad"],
-        })
-    N, xi, eta = (np.array([f[name] for f in fields]) for name in ("normal_force_N", "xi", "eta"))
-    tgammas = tgamma(wear.Fx, wear.Fy, xi, eta)
-    fis = fi_surf(wear.Fx, wear.Fy, N, wear.a, wear.b, hardness_HB=scenario.hardness_HB,
-                  params=params)
+    angle = fields["contact_angle_rad"]
+    # Lubrication scales every wear coefficient of the map alike.
+    factor = np.array([_wear_factor(scenario, delta, params, assumptions) for delta in angle])
+    area = wear.area_mm2 * factor
+    # Strip centres on the rail profile's lateral axis [mm].
+    rail_y = fields["rail_contact_y_mm"][:, None] + wear.strip_y_m * 1e3 * np.cos(angle)[:, None]
+    depth = wear.depth_m * 1e3 * factor[:, None]
+    tgammas = tgamma(wear.Fx, wear.Fy, fields["xi"], fields["eta"])
+    fis = fi_surf(wear.Fx, wear.Fy, fields["normal_force_N"], wear.a, wear.b,
+                  hardness_HB=scenario.hardness_HB, params=params)
     damage = wlrm_damage(tgammas, params, grade_factor=grade_factor)
     cracks = crack_depth_mm(fatigue_crack_growth_mm(energy_index_N(tgammas, params), "EI",
                                                     params), params=params)
-    for n, record in enumerate(records):
-        record.update(tgamma_N=float(tgammas[n]), fi_surf=float(fis[n]), di=float(damage[n]),
-                      crack_depth_mm=float(cracks[n]))
-    return records
+    # Each strip's share of the patch's most loaded strip [-].
+    return [{"wear_area_mm2": float(area[n]), "rail_y_mm": rail_y[n], "depth_mm": depth[n],
+             "load_share": wear.load_share[n], "contact_angle_rad": float(angle[n]),
+             "tgamma_N": float(tgammas[n]), "fi_surf": float(fis[n]), "di": float(damage[n]),
+             "crack_depth_mm": float(cracks[n])} for n in range(len(points))]
+
+
+class _PointColumns:
+    """The curving solver's point records as columns: ``fields[name]`` is an array
+    over the points, ``fields.rows()`` the records as dicts."""
+
+    def __init__(self, points):
+        self.values = np.array(points, dtype=float).reshape(len(points), len(POINT_FIELDS))
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.values[:, POINT_FIELDS.index(name)]
+
+    def rows(self):
+        return [dict(zip(POINT_FIELDS, row)) for row in self.values]
+
+
+@njit(cache=True)
+def _lay_on_grid(grid0_mm, grid_step_mm, y_mm, depth_mm, load_share, depth_weights,
+                 share_weights, depth_out, share_out):
+    """Add each row's strip values, interpolated onto the uniform grid, to the sums.
+
+    Row ``n`` adds ``depth_weights[n]`` times its depth and
+    ``share_weights[n]`` times its load share, both linear between its
+    strips (``y_mm[n]``, sorted here if they are not increasing) and zero
+    outside them, at every grid point ``grid0_mm + k grid_step_mm``.
+    """
+    size = depth_out.size
+    for n in range(y_mm.shape[0]):
+        order = np.argsort(y_mm[n], kind="mergesort")
+        y, depth, share = y_mm[n][order], depth_mm[n][order], load_share[n][order]
+        first = max(0, int(math.ceil((y[0] - grid0_mm) / grid_step_mm)))
+        last = min(size - 1, int(math.floor((y[-1] - grid0_mm) / grid_step_mm)))
+        j = 0
+        for k in range(first, last + 1):
+            x = grid0_mm + k * grid_step_mm
+            if x < y[0] or x > y[-1]:
+                continue
+            while j < y.size - 2 and y[j + 1] < x:
+                j += 1
+            span = y[j + 1] - y[j]
+            t = (x - y[j]) / span if span > 0.0 else 0.0
+            depth_out[k] += depth_weights[n] * (depth[j] + t * (depth[j + 1] - depth[j]))
+            share_out[k] += share_weights[n] * (share[j] + t * (share[j + 1] - share[j]))
 
 
 class RailDamage:
@@ -200,14 +234,25 @@ class RailDamage:
 
     def add(self, patch: dict, weight: float) -> None:
         """Add one :func:`patches_damage` record with its weight."""
-        y = patch["rail_y_mm"]
-        order = np.argsort(y)
-        self.depth_mm += weight * np.interp(RAIL_GRID_MM, y[order], patch["depth_mm"][order],
-                                            left=0.0, right=0.0)
-        self.crack_growth_mm += weight * patch["crack_depth_mm"] * np.interp(
-            RAIL_GRID_MM, y[order], patch["load_share"][order], left=0.0, right=0.0)
-        self.wear_area_mm2 += weight * patch["wear_area_mm2"]
-        self.damage_index += weight * patch["di"]
+        self.add_all([patch], [weight])
+
+    def add_all(self, patches: list[dict], weights) -> None:
+        """Add :func:`patches_damage` records, each with its weight.
+
+        Each patch's strip values are interpolated linearly onto
+        :data:`RAIL_GRID_MM` (zero outside its strips) in one compiled call.
+        """
+        if not patches:
+            return
+        weights = np.asarray(weights, dtype=float)
+        _lay_on_grid(RAIL_GRID_MM[0], RAIL_GRID_MM[1] - RAIL_GRID_MM[0],
+                     np.array([p["rail_y_mm"] for p in patches]),
+                     np.array([p["depth_mm"] for p in patches]),
+                     np.array([p["load_share"] for p in patches]),
+                     weights, weights * np.array([p["crack_depth_mm"] for p in patches]),
+                     self.depth_mm, self.crack_growth_mm)
+        self.wear_area_mm2 += float(np.dot(weights, [p["wear_area_mm2"] for p in patches]))
+        self.damage_index += float(np.dot(weights, [p["di"] for p in patches]))
 
     def crack_site(self) -> tuple[float, float, float]:
         """Where the cracks grow, their growth and the wear depth they see, per passage.

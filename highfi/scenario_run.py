@@ -109,6 +109,7 @@ class _Run:
                 starts[side] = computed[shifts]["state"]
             node_states.append((n, computed[shifts]))
         self._offsets_damage(wheel, list(computed.values()))
+        added = ([], []), ([], [])  # per rail: the patches and their weights
         for n, offset_state in node_states:
             patches, summary = offset_state["patches"], offset_state["summary"]
             weight = wheel.weight * self.node_weights[n]
@@ -117,10 +118,13 @@ class _Run:
             for i in range(2):
                 for s in range(2):
                     for patch in patches[i][s]:
-                        self.rail_damage[s].add(patch, 0.5 * weight)
+                        added[s][0].append(patch)
+                        added[s][1].append(0.5 * weight)
                         if self.patches is not None:
                             self.patches.append({**patch, "rail": ("high", "low")[s],
                                                  "weight": 0.5 * weight})
+        for damage, (patches, weights) in zip(self.rail_damage, added):
+            damage.add_all(patches, weights)
         t3 = time.perf_counter()
         for stage, (a, b) in zip(self.elapsed, ((t0, t1), (t1, t2), (t2, t3))):
             self.elapsed[stage] += (b - a) * 1e3

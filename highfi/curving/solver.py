@@ -61,7 +61,6 @@ References
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
@@ -337,13 +336,14 @@ def _continuation(X, start, target, table, work, points, local):
     return total, worst
 
 
-def equilibrium(X0, P, table, work, points, local=levenberg_marquardt):
-    """Cold starts from several positions, then continuation paths if all fail.
+def equilibrium(X0, P, table, work, points, local=levenberg_marquardt, neighbour_states=()):
+    """Starts from several positions, then continuation paths if all fail.
 
-    1. ``X0``, then the leading wheelset on its tread, at mid flangeway and in
-       flange contact, each with the trailing wheelset towards the low rail,
-       centred or towards the high rail (``_START_SHIFTS``), yawed as a
-       rigid bogie spanning those positions;
+    1. ``X0``, then each of ``neighbour_states``, then the leading wheelset
+       on its tread, at mid flangeway and in flange contact, each with the
+       trailing wheelset towards the low rail, centred or towards the high
+       rail (``_START_SHIFTS``), yawed as a rigid bogie spanning those
+       positions;
     2. from straight track (no curvature, unbalanced acceleration or torque)
        to the curve;
     3. from the curve with the primary stiffness capped at 10 MN/m to the
@@ -360,6 +360,8 @@ def equilibrium(X0, P, table, work, points, local=levenberg_marquardt):
         The local solver ``local(X, P, table, work, points, max_iterations)
         -> (iterations, worst)``, updating ``X`` in place:
         :func:`hybrid_powell` or :func:`levenberg_marquardt`.
+    neighbour_states : sequence of ndarray, optional
+        Equilibria of similar bogies (see :func:`solve_curving`).
 
     Returns
     -------
@@ -371,6 +373,12 @@ def equilibrium(X0, P, table, work, points, local=levenberg_marquardt):
     total, worst = local(X, P, table, work, points, _MAX_ITERATIONS)
     if worst < CONVERGED_RESIDUAL:
         return X, total, worst
+    for start in neighbour_states:
+        X[:] = start
+        iterations, worst = local(X, P, table, work, points, _MAX_ITERATIONS)
+        total += iterations
+        if worst < CONVERGED_RESIDUAL:
+            return X, total, worst
     a = P.half_wheelbase_m
     for y1 in _START_SHIFTS[0]:
         for y2 in _START_SHIFTS[1]:
@@ -435,9 +443,11 @@ def solve_curving(P: CurvingParameters, geometry, nx: int = 20, ny: int = 20,
         The local solvers to try in turn (:data:`LOCAL_SOLVERS` when None).
     neighbour_states : sequence of ndarray, optional
         Converged equilibria of similar bogies (the scenario's other wheel
-        states, :mod:`highfi.wheel_population`), started from where the cold
-        starts and paths fail: a wheel worn a little further sits near its
-        neighbour's equilibrium, which the generic starts may not reach.
+        states, :mod:`highfi.wheel_population`), started from where the
+        first start fails, before the generic restarts and paths: a wheel
+        worn a little further sits near its neighbour's equilibrium, which
+        the generic starts may not reach, or may reach only after several
+        tries, or on another branch where the curve has two equilibria.
 
     Returns
     -------
@@ -454,20 +464,13 @@ def solve_curving(P: CurvingParameters, geometry, nx: int = 20, ny: int = 20,
     best = None
     local_solvers = LOCAL_SOLVERS if local_solvers is None else tuple(local_solvers)
     for local in local_solvers:
-        X, iterations, worst = equilibrium(initial_state(P), P, table, work, points, local)
+        X, iterations, worst = equilibrium(initial_state(P), P, table, work, points, local,
+                                           neighbour_states)
         total += iterations
         if best is None or worst < best[1]:
             best = X, worst, local
         if worst < CONVERGED_RESIDUAL:
             break
-    for start, local in itertools.product(neighbour_states, local_solvers):
-        if best[1] < CONVERGED_RESIDUAL:
-            break
-        X = np.array(start, dtype=float)
-        iterations, worst = local(X, P, table, work, points, _MAX_ITERATIONS)
-        total += iterations
-        if worst < best[1]:
-            best = X, worst, local
     X, worst, local = best
     if worst >= CONVERGED_RESIDUAL:
         X, worst, evaluations = _turned_least_squares(X, worst, P, table, work, points)
