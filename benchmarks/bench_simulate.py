@@ -8,6 +8,9 @@ spec), runs :func:`highfi.simulate` on each on one core, and prints
 - the median and 90th-percentile wall time per scenario after compilation and
   its breakdown: contact geometry (table per crown-wear level, cached, then
   interpolated), equilibrium (the curving solver) and damage post-processing;
+- the same for a second pass over the same scenarios, with every contact
+  table they need built (the steady state of a design of experiments,
+  which builds nearly all the tables of its space in its first minutes);
 
 then compares the curving solver's local method, MINPACK's hybrid Powell
 method (``scipy.optimize.root(method="hybr")``,
@@ -108,6 +111,21 @@ def bench_simulate(n: int, seed: int) -> None:
     print(f"wall time per scenario: median {np.median(wall_ms):.1f} ms, 90th percentile "
           f"{np.percentile(wall_ms, 90):.1f} ms, mean {wall_ms.mean():.1f} ms "
           f"(target <= 20 ms, stretch 5 ms)")
+    for stage, values in stages.items():
+        print(f"  {stage:12s} median {np.median(values):6.2f} ms   mean {np.mean(values):6.2f} ms")
+    # The same scenarios with their contact tables built: a design of
+    # experiments' steady state, once the first scenarios have built the tables.
+    again, stages = [], {"geometry": [], "equilibrium": [], "damage": []}
+    for scenario in scenarios:
+        t0 = time.perf_counter()
+        result = simulate(scenario)
+        again.append(time.perf_counter() - t0)
+        for stage, ms in result.timing_ms.items():
+            stages[stage].append(ms)
+    again_ms = np.array(again) * 1e3
+    print(f"the same scenarios again, contact tables built: median {np.median(again_ms):.1f} ms, "
+          f"90th percentile {np.percentile(again_ms, 90):.1f} ms, mean {again_ms.mean():.1f} ms "
+          f"(first pass / second, medians: x{np.median(wall_ms) / np.median(again_ms):.1f})")
     for stage, values in stages.items():
         print(f"  {stage:12s} median {np.median(values):6.2f} ms   mean {np.mean(values):6.2f} ms")
 
