@@ -7,6 +7,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from highfi import Scenario, evolve, simulate
 from highfi.damage import DamageParameters
@@ -104,6 +106,38 @@ def test_crack_growth_and_the_wear_that_truncates_it_are_read_at_the_cracks():
     assert results["crack_growth_mm_per_MGT"] == pytest.approx(2e-6 * passages)
     assert results["natural_wear_mm_per_MGT"] == pytest.approx(wear * passages)
     assert results["wear_depth_max_mm"] == pytest.approx(2.5e-6)
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.lists(st.tuples(st.floats(-65.0, 65.0), st.floats(0.2, 8.0), st.floats(0.0, 1e-5),
+                          st.booleans()), min_size=1, max_size=6))
+def test_patches_are_laid_on_the_grid_as_by_linear_interpolation(patches):
+    """The compiled sums equal numpy's interpolation of each patch's strips (zero outside
+    them), also for strips given in falling order and for patches off the grid's edge."""
+    damage = RailDamage()
+    records, weights = [], []
+    expected_depth, expected_growth = np.zeros_like(RAIL_GRID_MM), np.zeros_like(RAIL_GRID_MM)
+    for n, (centre, half_width, crack, falling) in enumerate(patches):
+        record = _patch(centre, 1e-6 * (n + 1), crack)
+        record["rail_y_mm"] = centre + (record["rail_y_mm"] - centre) * half_width / 2.0
+        if falling:
+            record = {k: v[::-1] if isinstance(v, np.ndarray) else v for k, v in record.items()}
+        weight = 0.5 / (n + 1)
+        records.append(record)
+        weights.append(weight)
+        order = np.argsort(record["rail_y_mm"])
+        y = record["rail_y_mm"][order]
+        expected_depth += weight * np.interp(RAIL_GRID_MM, y, record["depth_mm"][order],
+                                             left=0.0, right=0.0)
+        expected_growth += weight * crack * np.interp(RAIL_GRID_MM, y,
+                                                      record["load_share"][order],
+                                                      left=0.0, right=0.0)
+    damage.add_all(records, weights)
+    # To rounding: the two interpolation formulas differ in their last digits.
+    for laid, expected in ((damage.depth_mm, expected_depth),
+                           (damage.crack_growth_mm, expected_growth)):
+        np.testing.assert_allclose(laid, expected, rtol=1e-9, atol=1e-12 * expected.max())
+    assert damage.wear_area_mm2 == pytest.approx(sum(weights))
 
 
 def test_two_crack_bands_weigh_their_wear_by_their_growth():
