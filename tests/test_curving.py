@@ -123,19 +123,20 @@ def test_second_local_solver_takes_over_where_the_first_fails(curve, monkeypatch
 
 
 def test_turned_least_squares_finds_an_equilibrium_every_restart_missed(monkeypatch):
-    """A soft heavy-haul bogie in R 316 m on 6.8 mm of crown wear, greased (scenario 810
-    of reference_lhs_20000), on new S1002, the first wheel state solved (no neighbour's
-    equilibrium to start from).
+    """A heavy-haul bogie soft in lateral shear in R 189 m on 11.9 mm of crown wear,
+    greased (scenario 17358 of reference_lhs_20000), on new S1002, the first wheel
+    state solved (no neighbour's equilibrium to start from).
 
     Both local solvers, from every start and along both paths, stop at a scaled
-    residual of 0.0076, 0.23 mm of the leading wheelset's shift from the equilibrium
-    that the least squares finds.
+    residual of 0.012; the least squares, started with the wheelsets turned, finds
+    the equilibrium at the same leading shift (within 0.002 mm) with the leading
+    wheelset yawed 6.3 mrad further.
     """
-    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=183.56001931202883,
-                        radius_m=316.34734736159646, speed_kmh=51.54389825382485,
-                        kx_MN_per_m=0.896625406554445, ky_MN_per_m=4.014455563878319,
-                        cant_mm=112.69532530159972, friction=0.21396959856869974,
-                        hardness_HB=374.5446900275282, rail_wear_mm=6.848071334736193,
+    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=158.35831307593526,
+                        radius_m=188.94697531501754, speed_kmh=52.05491696451515,
+                        kx_MN_per_m=0.6889672945965736, ky_MN_per_m=0.36646106767799463,
+                        cant_mm=155.49924810864132, friction=0.5431544730093998,
+                        hardness_HB=285.93351366749783, rail_wear_mm=11.873274413776864,
                         lubrication="greased")
     wheel = wheel_states("heavy_haul", "S1002", "fleet", None)[0]
     assert wheel.label == "design"
@@ -149,26 +150,28 @@ def test_turned_least_squares_finds_an_equilibrium_every_restart_missed(monkeypa
     monkeypatch.setattr(solver, "_TURNED_YAW_STEPS", ())
     stuck, _, _, stuck_worst = solve_curving(P, geometry)
     assert stuck_worst > 20 * CONVERGED_RESIDUAL
-    assert 0.02e-3 < abs(X[0] - stuck[0]) < 0.4e-3
+    assert abs(X[0] - stuck[0]) < 0.01e-3 and 1e-3 < abs(X[1] - stuck[1]) < 10e-3
 
 
 def test_a_wheel_state_starts_from_its_neighbours_equilibria_where_its_own_starts_fail():
-    """A thin-flanged heavy-haul wheel in R 225 m on 4.8 mm of crown wear, wet
-    (scenario 1426 of reference_lhs_20000).
+    """A thin-flanged heavy-haul wheel in R 219 m on 5.1 mm of crown wear, greased
+    (scenario 1428 of reference_lhs_20000).
 
     From its own starts and paths, and the least squares after them, the Sd 28.5 mm
-    state stops at a scaled residual of 0.042; started from the equilibrium of the
-    preset's Sd 30.5 mm state (the leading wheelset at 8.2 mm of shift) it converges
-    with both wheelsets at 10.2 mm, against the flange.  (Scenario 189, whose state
-    stopped at 0.078 with the Numba kernels loaded from their cache, converged alone
-    with freshly compiled ones: the two differ in the last digits.)
+    state stops at a scaled residual of 0.045 after 1888 iterations; the
+    equilibrium of the preset's Sd 30.5 mm state (the leading wheelset at 8.2 mm
+    of shift), tried right after its first start, converges in 82 with both
+    wheelsets at 10.2 mm, against the flange, before any generic restart.
+    (Scenario 189, whose state stopped at 0.078 with the Numba kernels loaded from
+    their cache, converged alone with freshly compiled ones: the two differ in the
+    last digits.)
     """
-    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=153.38295540947564,
-                        radius_m=225.13051260539936, speed_kmh=50.69998351364326,
-                        kx_MN_per_m=0.37176129856084494, ky_MN_per_m=7.409475039170279,
-                        cant_mm=16.494335806724315, friction=0.20356177497285205,
-                        hardness_HB=306.97492843171375, rail_wear_mm=4.844879152825127,
-                        lubrication="wet")
+    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=128.25155281496137,
+                        radius_m=218.61004304396326, speed_kmh=60.181803803071645,
+                        kx_MN_per_m=0.3376565352929499, ky_MN_per_m=4.545563601040975,
+                        cant_mm=60.79605533197334, friction=0.24942342588677965,
+                        hardness_HB=356.8948640308489, rail_wear_mm=5.0967260948898785,
+                        lubrication="greased")
     P = scenario_curving_parameters(scenario, ModelAssumptions())
     states = {w.label: w for w in wheel_states("heavy_haul", "S1002", "fleet", None)}
     radius = preset("heavy_haul").wheel_radius_m
@@ -176,10 +179,12 @@ def test_a_wheel_state_starts_from_its_neighbours_equilibria_where_its_own_start
         P, scenario_geometry(scenario, radius, states["Sd 30.5 mm"]))
     assert neighbour_worst < CONVERGED_RESIDUAL
     geometry = scenario_geometry(scenario, radius, states["Sd 28.5 mm"])
-    _, _, _, alone = solve_curving(P, geometry)
+    _, _, alone_iterations, alone = solve_curving(P, geometry)
     assert alone > 0.01
-    X, points, _, worst = solve_curving(P, geometry, neighbour_states=[neighbour])
+    X, points, iterations, worst = solve_curving(P, geometry, neighbour_states=[neighbour])
     assert worst < CONVERGED_RESIDUAL
+    # The first start and the neighbour's alone: no restart, path or least squares.
+    assert iterations < 2 * solver._MAX_ITERATIONS < alone_iterations
     R = np.empty(6)
     model.residual(X, P, geometry_table(geometry), contact_work(20, 20), points, R)
     assert np.max(np.abs(R)) == pytest.approx(worst, rel=1e-6, abs=1e-12)
