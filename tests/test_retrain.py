@@ -260,10 +260,11 @@ def _rate_errors(model, pairs, params):
 
 
 @pytest.mark.xfail(
-    strict=True, reason="on the run-in that ends at 5 MGT or 0.3 mm the refit's calibration "
-    "leaves the wear scale at 1 (true 1.3), with fatigue_alpha_ei x0.82 (true 0.7) and the "
-    "damage index's peak x1.45 (true 1.2); the refitted surrogate is still promoted and "
-    "follows the simulator more closely than the old one")
+    strict=True, reason="the calibration through the old surrogate recovers the wear scale "
+    "(1.33, true 1.3), fatigue_alpha_ei x0.70 (true 0.7) and the damage index's peak x1.33 "
+    "(true 1.2) at a held-out error of 0.131; the refitted surrogate, trained on simulations "
+    "with those values, is promoted (0.147 against 0.750) but calibrated through it the wear "
+    "scale stays at 1 and its held-out error is above the calibration alone")
 def test_refit_simulates_near_the_curves_and_promotes_a_closer_surrogate(
         tmp_path, wide_surrogate, refit_measurements, network, capsys):
     ingest(refit_measurements, tmp_path / "m.sqlite")

@@ -9,8 +9,9 @@ rescales its answers, so a fit takes well under a second.
 
 Because a crack either grows or is worn off (``max(0, G - W)``) and
 initiates only where the damage index is positive, the cost has flat parts;
-a coarse grid over the search box picks the start of
-:func:`scipy.optimize.least_squares` (trust-region reflective).
+a coarse grid over the search box picks the starts of
+:func:`scipy.optimize.least_squares` (trust-region reflective): its
+:data:`_LEAST_SQUARES_STARTS` best points, the best result kept.
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ from scipy.optimize import least_squares
 from planner.retrain.calibration import FITTABLE, Calibration, Observations, curve_rates, residuals
 
 __all__ = ["FitResult", "fit_calibration", "rms_error"]
+
+#: Grid points, best first, that each start a least-squares search.
+_LEAST_SQUARES_STARTS = 5
 
 
 @dataclass
@@ -120,21 +124,24 @@ def fit_calibration(base: dict, obs: Observations, start: Calibration, names,
     axes = [np.linspace(lo, hi, points) for lo, hi in zip(lower, upper)]
     x0 = np.array([math.log(start_values[n]) if b[0] == "log" else start_values[n]
                    for n, b in zip(names, boxes)])
-    best, best_cost = np.clip(x0, lower, upper), float(np.sum(cost(np.clip(x0, lower, upper)) ** 2))
-    evaluations = 1
-    for x in itertools.product(*axes):
-        value = float(np.sum(cost(np.array(x)) ** 2))
-        evaluations += 1
-        if value < best_cost:
-            best, best_cost = np.array(x), value
+    starts = [np.clip(x0, lower, upper)] + [np.array(x) for x in itertools.product(*axes)]
+    start_costs = np.array([np.sum(cost(x) ** 2) for x in starts])
+    evaluations = len(starts)
     span = upper - lower
-    inside = np.clip(best, lower + 1e-9 * span, upper - 1e-9 * span)
-    solution = least_squares(cost, inside, bounds=(lower, upper), method="trf",
-                             x_scale=np.maximum(span / 10.0, 1e-12), diff_step=1e-6,
-                             xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
-    evaluations += int(solution.nfev)
-    x = solution.x if np.sum(solution.fun ** 2) <= best_cost else best
-    calibration = calibration_of(x)
+    best, best_cost, solution = None, math.inf, None
+    # Least squares from the best grid points: the crack depth's flat parts hold a
+    # single search in a local minimum (the wear scale left at its start, the crack
+    # law bent to make up for it) where the grid's best point lies on the wrong side.
+    for k in np.argsort(start_costs, kind="stable")[:_LEAST_SQUARES_STARTS]:
+        inside = np.clip(starts[k], lower + 1e-9 * span, upper - 1e-9 * span)
+        found = least_squares(cost, inside, bounds=(lower, upper), method="trf",
+                              x_scale=np.maximum(span / 10.0, 1e-12), diff_step=1e-6,
+                              xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
+        evaluations += int(found.nfev)
+        for x, value in ((found.x, float(np.sum(found.fun ** 2))), (starts[k], start_costs[k])):
+            if value < best_cost:
+                best, best_cost, solution = x, value, found
+    calibration = calibration_of(best)
     return FitResult(calibration=calibration, start=start_values,
                      values=calibration.values(names),
                      train_error=rms_error(base, obs, calibration), success=bool(solution.success),
