@@ -33,7 +33,11 @@ parallel tangents, the exact contact condition of two rigid profiles in the
 plane.  For a given roll angle the wheelset drops until the smaller of the
 two sides' minimum gaps closes; the roll angle at which both sides close at
 once (the minimum gaps are equal) is found by safeguarded secant steps, as
-the gap difference rises monotonically with the roll.  The contact point is refined
+the gap difference rises monotonically with the roll.  The secant steps
+evaluate only the wheel points whose gap at the previous shift lay within
+1 mm of their side's lowest; the gaps of every point at the roll found then
+confirm it, or, where the contact has jumped to a point outside that set,
+the steps are repeated on every point.  The contact point is refined
 between grid points by a parabola through the gap minimum.
 
 Per contact point the table holds the rolling radius, the contact angle
