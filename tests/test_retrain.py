@@ -27,8 +27,6 @@ from planner.store import ModelStore, StoreLock
 
 ROOT = Path(__file__).resolve().parents[1]
 NETWORK = ROOT / "datasets" / "example_network.csv"
-EXAMPLE_MEASUREMENTS = ROOT / "datasets" / "example_measurements.csv"
-DEFAULT_MODEL = ROOT / "planner" / "data" / "default_model"
 #: Greased sharp curves whose high rails crack, and curves that only wear.
 CURVES = ("ore_line-028", "port_freight-012", "metro_ring-002", "south_main-021",
           "metro_ring-021", "ore_line-010")
@@ -140,13 +138,14 @@ def _command(tmp_path, model):
             "--model", str(model)]
 
 
-def test_a_killed_retrain_leaves_database_and_current_model_intact(tmp_path):
-    # The README's example, which promotes a calibrated version (only a promotion writes).
-    ingest(EXAMPLE_MEASUREMENTS, tmp_path / "m.sqlite")
+def test_a_killed_retrain_leaves_database_and_current_model_intact(tmp_path, local_surrogate,
+                                                                   true_measurements):
+    # A retrain that promotes a calibrated version (only a promotion writes).
+    ingest(true_measurements, tmp_path / "m.sqlite")
     before = load_measurements(tmp_path / "m.sqlite")
     env = {**os.environ, "MAGICWEAR_RETRAIN_PAUSE_AT": "writing",
            "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    process = subprocess.Popen(_command(tmp_path, DEFAULT_MODEL), env=env, cwd=ROOT,
+    process = subprocess.Popen(_command(tmp_path, local_surrogate), env=env, cwd=ROOT,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         for line in process.stdout:
@@ -166,7 +165,7 @@ def test_a_killed_retrain_leaves_database_and_current_model_intact(tmp_path):
     assert isinstance(load_model(store.folder), CalibratedModel)
     pd.testing.assert_frame_equal(load_measurements(tmp_path / "m.sqlite"), before)
     # The lock died with the process; the next run cleans up and promotes.
-    outcome = run_retrain(options(tmp_path, DEFAULT_MODEL), echo=lambda line: None)
+    outcome = run_retrain(options(tmp_path, local_surrogate), echo=lambda line: None)
     assert outcome.promoted and outcome.current == "v2"
     assert not list(store.folder.glob(".tmp-*"))
     assert any("interrupted run" in line for line in outcome.lines)
