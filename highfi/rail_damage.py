@@ -244,10 +244,12 @@ class RailDamage:
         """
         if not patches:
             return
+        y_mm = np.array([p["rail_y_mm"] for p in patches])
+        if y_mm.ndim != 2 or y_mm.shape[1] < 2:
+            raise ValueError("rail damage: every patch needs the same number (>= 2) of strips")
         weights = np.asarray(weights, dtype=float)
         _lay_on_grid(RAIL_GRID_MM[0], RAIL_GRID_MM[1] - RAIL_GRID_MM[0],
-                     np.array([p["rail_y_mm"] for p in patches]),
-                     np.array([p["depth_mm"] for p in patches]),
+                     y_mm, np.array([p["depth_mm"] for p in patches]),
                      np.array([p["load_share"] for p in patches]),
                      weights, weights * np.array([p["crack_depth_mm"] for p in patches]),
                      self.depth_mm, self.crack_growth_mm)

@@ -140,6 +140,14 @@ def test_patches_are_laid_on_the_grid_as_by_linear_interpolation(patches):
     assert damage.wear_area_mm2 == pytest.approx(sum(weights))
 
 
+def test_a_patch_of_one_strip_is_refused():
+    patch = {"rail_y_mm": np.array([1.0]), "depth_mm": np.array([1e-6]),
+             "load_share": np.array([1.0]), "crack_depth_mm": 0.0, "wear_area_mm2": 1.0,
+             "di": 0.0}
+    with pytest.raises(ValueError, match="strips"):
+        RailDamage().add(patch, 1.0)
+
+
 def test_two_crack_bands_weigh_their_wear_by_their_growth():
     damage = RailDamage()
     damage.add(_patch(-30.0, 1e-6, 3e-6), 0.5)
