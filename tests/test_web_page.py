@@ -283,7 +283,9 @@ def test_model_view(service, network, page, artefacts):
 def test_without_network_or_plan_the_page_says_how(browser, model, page, artefacts):
     with _Service(create_app(model)) as bare:
         page.goto(bare.url + "/")
-        assert "No network is loaded" in page.wait_for_selector(".notice").inner_text()
+        # The page shows "Loading the network..." first; the answer replaces it.
+        page.wait_for_selector(".notice:has-text('No network is loaded')")
+        assert not page.locator(".notice:has-text('Loading')").count()
         page.goto(f"{bare.url}/#/plan")
         page.wait_for_selector(".notice:has-text('magicwear plan')")
         detail = httpx.get(f"{bare.url}/plan").json()["detail"]
