@@ -90,16 +90,7 @@ def bench_simulate(n: int, seed: int) -> None:
     print(f"first call (compile or cache load, first contact tables): "
           f"{time.perf_counter() - start:.2f} s")
 
-    wall, stages, failed = [], {"geometry": [], "equilibrium": [], "damage": []}, []
-    for n, scenario in enumerate(scenarios):
-        t0 = time.perf_counter()
-        result = simulate(scenario)
-        wall.append(time.perf_counter() - t0)
-        for stage, ms in result.timing_ms.items():
-            stages[stage].append(ms)
-        if not result.converged:
-            failed.append((n, scenario, result.residual))
-    wall_ms = np.array(wall) * 1e3
+    wall_ms, stages, failed = _timed_pass(simulate, scenarios)
     share = 1 - len(failed) / len(scenarios)
     print(f"converged: {share * 100:.2f} % ({len(scenarios) - len(failed)} of {len(scenarios)}; "
           f"target >= 99.5 %)")
@@ -111,24 +102,34 @@ def bench_simulate(n: int, seed: int) -> None:
     print(f"wall time per scenario: median {np.median(wall_ms):.1f} ms, 90th percentile "
           f"{np.percentile(wall_ms, 90):.1f} ms, mean {wall_ms.mean():.1f} ms "
           f"(target <= 20 ms, stretch 5 ms)")
-    for stage, values in stages.items():
-        print(f"  {stage:12s} median {np.median(values):6.2f} ms   mean {np.mean(values):6.2f} ms")
+    _print_stages(stages)
     # The same scenarios with their contact tables built: a design of
     # experiments' steady state, once the first scenarios have built the tables.
-    again, stages = [], {"geometry": [], "equilibrium": [], "damage": []}
-    for scenario in scenarios:
-        t0 = time.perf_counter()
-        result = simulate(scenario)
-        again.append(time.perf_counter() - t0)
-        for stage, ms in result.timing_ms.items():
-            stages[stage].append(ms)
-    again_ms = np.array(again) * 1e3
+    again_ms, stages, _ = _timed_pass(simulate, scenarios)
     print(f"the same scenarios again, contact tables built: median {np.median(again_ms):.1f} ms, "
           f"90th percentile {np.percentile(again_ms, 90):.1f} ms, mean {again_ms.mean():.1f} ms "
           f"(first pass / second, medians: x{np.median(wall_ms) / np.median(again_ms):.1f})")
+    _print_stages(stages)
+
+
+def _timed_pass(simulate, scenarios):
+    """Each scenario simulated once: wall times [ms], per-stage times [ms] and the
+    (index, scenario, residual) of those not converged."""
+    wall, stages, failed = [], {"geometry": [], "equilibrium": [], "damage": []}, []
+    for n, scenario in enumerate(scenarios):
+        t0 = time.perf_counter()
+        result = simulate(scenario)
+        wall.append(time.perf_counter() - t0)
+        for stage, ms in result.timing_ms.items():
+            stages[stage].append(ms)
+        if not result.converged:
+            failed.append((n, scenario, result.residual))
+    return np.array(wall) * 1e3, stages, failed
+
+
+def _print_stages(stages) -> None:
     for stage, values in stages.items():
         print(f"  {stage:12s} median {np.median(values):6.2f} ms   mean {np.mean(values):6.2f} ms")
-
 
 
 def solver_scenarios():
