@@ -443,6 +443,27 @@ def blend_geometries(a: ContactGeometry, b: ContactGeometry, t: float) -> Contac
 
 
 @njit(cache=True)
+def _point_gap(shift_mm, c, s, sign, k, wheel_y, wheel_z, rail_y0, rail_step, rail_z,
+               wheel_offset_mm, rail_offset_mm, radius_mm):
+    """Vertical gap [mm] from wheel point ``k`` of one side down to its rail, and the
+    point's lateral position in the rail's profile coordinates [mm]; both NaN where
+    the point lies beyond the rail profile.  ``c``, ``s``: cosine and sine of the roll.
+    """
+    # Wheel point relative to the axle centre: lateral sign*(offset + y), down radius + z.
+    yw = sign * (wheel_offset_mm + wheel_y[k])
+    zw = radius_mm + wheel_z[k]
+    Y = shift_mm + c * yw + s * zw
+    Z = -s * yw + c * zw
+    u = sign * Y - rail_offset_mm  # rail profile coordinate
+    pos = (u - rail_y0) / rail_step
+    i = int(np.floor(pos))
+    if i < 0 or i >= rail_z.size - 1:
+        return np.nan, np.nan
+    t = pos - i
+    return (1.0 - t) * rail_z[i] + t * rail_z[i + 1] - Z, u
+
+
+@njit(cache=True)
 def _side_gaps(shift_mm, roll, sign, wheel_y, wheel_z, rail_y0, rail_step, rail_z,
                wheel_offset_mm, rail_offset_mm, radius_mm, gaps, rail_pos):
     """Vertical gaps from the wheel points of one side down to its rail.
@@ -454,48 +475,23 @@ def _side_gaps(shift_mm, roll, sign, wheel_y, wheel_z, rail_y0, rail_step, rail_
     """
     c = np.cos(roll)
     s = np.sin(roll)
-    n_rail = rail_z.size
     for k in range(wheel_y.size):
-        # Wheel point relative to the axle centre: lateral sign*(offset + y), down radius + z.
-        yw = sign * (wheel_offset_mm + wheel_y[k])
-        zw = radius_mm + wheel_z[k]
-        Y = shift_mm + c * yw + s * zw
-        Z = -s * yw + c * zw
-        u = sign * Y - rail_offset_mm  # rail profile coordinate
-        pos = (u - rail_y0) / rail_step
-        i = int(np.floor(pos))
-        if i < 0 or i >= n_rail - 1:
-            gaps[k] = np.nan
-            rail_pos[k] = np.nan
-            continue
-        t = pos - i
-        gaps[k] = (1.0 - t) * rail_z[i] + t * rail_z[i + 1] - Z
-        rail_pos[k] = u
+        gaps[k], rail_pos[k] = _point_gap(shift_mm, c, s, sign, k, wheel_y, wheel_z, rail_y0,
+                                          rail_step, rail_z, wheel_offset_mm, rail_offset_mm,
+                                          radius_mm)
 
 
 @njit(cache=True)
 def _candidate_min_gap(shift_mm, roll, sign, candidates, count, wheel_y, wheel_z, rail_y0,
                        rail_step, rail_z, wheel_offset_mm, rail_offset_mm, radius_mm):
-    """Smallest gap of one side over the wheel points ``candidates[:count]`` [mm].
-
-    The same gaps as :func:`_side_gaps`, without storing them.
-    """
+    """Smallest gap of one side over the wheel points ``candidates[:count]`` [mm]:
+    the gaps of :func:`_side_gaps`, not stored."""
     c = np.cos(roll)
     s = np.sin(roll)
-    n_rail = rail_z.size
     best = np.inf
     for m in range(count):
-        k = candidates[m]
-        yw = sign * (wheel_offset_mm + wheel_y[k])
-        zw = radius_mm + wheel_z[k]
-        Y = shift_mm + c * yw + s * zw
-        Z = -s * yw + c * zw
-        pos = (sign * Y - rail_offset_mm - rail_y0) / rail_step
-        i = int(np.floor(pos))
-        if i < 0 or i >= n_rail - 1:
-            continue
-        t = pos - i
-        gap = (1.0 - t) * rail_z[i] + t * rail_z[i + 1] - Z
+        gap = _point_gap(shift_mm, c, s, sign, candidates[m], wheel_y, wheel_z, rail_y0,
+                         rail_step, rail_z, wheel_offset_mm, rail_offset_mm, radius_mm)[0]
         if gap < best:
             best = gap
     return best
