@@ -19,7 +19,10 @@ from planner.cli import main
 from planner.measurements import ingest, load_measurements
 from planner.models import CalibratedModel, load_model
 from planner.network import load_network
-from planner.retrain.calibration import Calibration, base_arrays, curve_rates
+from planner.retrain.calibration import (Calibration, Observations, base_arrays, curve_rates,
+                                         predicted)
+from planner.retrain import fit as fit_module
+from planner.retrain.fit import fit_calibration
 from planner.retrain.job import RetrainOptions, run_retrain, split_curves
 from planner.retrain.synthetic import synthetic_measurements
 from planner.risk import curve_risk, vehicle_queries
@@ -190,6 +193,39 @@ def test_retrain_without_measurements_fails_in_one_line(tmp_path, capsys):
     assert code == 2 and "no measurement database" in err and len(err.strip().splitlines()) == 1
 
 
+def test_fit_recovers_exact_factors_from_the_best_grid_point(monkeypatch):
+    """Wear x1.3, crack growth's alpha x0.7 and the WLRM peak x1.2, recovered exactly
+    by the one search from the starting grid's best point.
+
+    The calibrated rates are the surrogate's times the factors, so the fit
+    is exact.  The grid's best point has a wear scale of ``log 1`` up to
+    rounding (about 4e-16 after ``linspace``): the search from it must move
+    the scale (``least_squares``' relative finite-difference step left it
+    there, and only a search from another start found the truth).
+    """
+    monkeypatch.setattr(fit_module, "_LEAST_SQUARES_STARTS", 1)
+    default = DamageParameters()
+    base = {"row": np.array([0, 1, 2]), "n": 3, "share": np.ones(3),
+            "axle_t": np.full(3, 20.0), "hardness_HB": np.full(3, 260.0),
+            "wear": np.array([0.02, 0.03, 0.01]), "area": np.array([1e-4, 2e-4, 5e-5]),
+            "crack": np.array([0.06, 0.08, 0.03]), "di": np.array([2e-6, 1.5e-6, 3e-6]),
+            "tgamma": np.array([60.0, 70.0, 50.0])}
+    truth = Calibration().with_values({"wear_scale": 1.3,
+                                       "fatigue_alpha_ei": 0.7 * default.fatigue_alpha_ei,
+                                       "wlrm_peak_damage": 1.2 * default.wlrm_peak_damage})
+    pairs = pd.DataFrame({"curve_id": ["a", "b", "c"], "rail": ["high"] * 3})
+    wear = pd.DataFrame({"pair": [0, 1, 2], "kind": ["depth"] * 3, "rate": 0.0, "n": 5})
+    crack = pd.DataFrame({"pair": [0, 0, 1, 1, 2, 2], "dM": [15.0, 30.0] * 3, "depth_mm": 0.0})
+    obs = Observations(pairs, pd.DataFrame(), wear, crack, [])
+    obs.wear["rate"], obs.crack["depth_mm"] = predicted(curve_rates(base, truth), obs)
+    assert obs.crack["depth_mm"].min() > 0.0
+    names = ("wear_scale", "fatigue_alpha_ei", "wlrm_peak_damage")
+    result = fit_calibration(base, obs, Calibration(), names)
+    assert result.train_error == pytest.approx(0.0, abs=1e-6)
+    for name in names:
+        assert result.values[name] == pytest.approx(truth.value(name), rel=1e-5), name
+
+
 def test_calibration_round_trip_and_identity():
     calibration = Calibration().with_values({"wear_scale": 1.5, "wlrm_threshold_N": 20.0})
     assert Calibration.from_json(calibration.to_json()) == calibration
@@ -258,12 +294,6 @@ def _rate_errors(model, pairs, params):
     return {k: np.sqrt(np.mean((got[k] - sim[k]) ** 2)) / np.mean(np.abs(sim[k])) for k in sim}
 
 
-@pytest.mark.xfail(
-    strict=True, reason="the calibration through the old surrogate recovers the wear scale "
-    "(1.33, true 1.3), fatigue_alpha_ei x0.70 (true 0.7) and the damage index's peak x1.33 "
-    "(true 1.2) at a held-out error of 0.131; the refitted surrogate, trained on simulations "
-    "with those values, is promoted (0.147 against 0.750) but calibrated through it the wear "
-    "scale stays at 1 and its held-out error is above the calibration alone")
 def test_refit_simulates_near_the_curves_and_promotes_a_closer_surrogate(
         tmp_path, wide_surrogate, refit_measurements, network, capsys):
     ingest(refit_measurements, tmp_path / "m.sqlite")

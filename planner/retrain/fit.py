@@ -12,6 +12,16 @@ initiates only where the damage index is positive, the cost has flat parts;
 a coarse grid over the search box picks the starts of
 :func:`scipy.optimize.least_squares` (trust-region reflective): its
 :data:`_LEAST_SQUARES_STARTS` best points, the best result kept.
+
+The searches get the cost's Jacobian by central differences with steps of a
+fixed share of each parameter's box (:data:`_JACOBIAN_STEP`).
+``least_squares``' own finite differences take steps relative to the
+value: a factor of 1 is searched at ``log 1 = 0``, where the grid's middle
+point lies at about 4e-16, so that its step was about 4e-22 and the
+parameter's derivative came out zero.  A search started there never moved
+that parameter; on the refit test of ``tests/test_retrain.py`` the wear
+scale stayed at 1 through the refitted surrogate while a scale of 1.2
+gave a cost 20 % lower.
 """
 
 from __future__ import annotations
@@ -29,6 +39,9 @@ __all__ = ["FitResult", "fit_calibration", "rms_error"]
 
 #: Grid points, best first, that each start a least-squares search.
 _LEAST_SQUARES_STARTS = 5
+#: Finite-difference step of the Jacobian, as a share of each parameter's box
+#: (in the fitted coordinate: the logarithm for scale-like parameters).
+_JACOBIAN_STEP = 1e-6
 
 
 @dataclass
@@ -120,6 +133,19 @@ def fit_calibration(base: dict, obs: Observations, start: Calibration, names,
     def cost(x):
         return residuals(curve_rates(base, calibration_of(x)), obs)
 
+    span = upper - lower
+    steps = _JACOBIAN_STEP * span
+
+    def jacobian(x):
+        # Central differences, one-sided at the box's faces (the cost is not
+        # defined outside it for every parameter).
+        columns = []
+        for j, step in enumerate(steps):
+            up, down = x.copy(), x.copy()
+            up[j], down[j] = min(x[j] + step, upper[j]), max(x[j] - step, lower[j])
+            columns.append((cost(up) - cost(down)) / (up[j] - down[j]))
+        return np.column_stack(columns)
+
     points = grid_points or (9 if len(names) <= 3 else 5)
     axes = [np.linspace(lo, hi, points) for lo, hi in zip(lower, upper)]
     x0 = np.array([math.log(start_values[n]) if b[0] == "log" else start_values[n]
@@ -127,17 +153,16 @@ def fit_calibration(base: dict, obs: Observations, start: Calibration, names,
     starts = [np.clip(x0, lower, upper)] + [np.array(x) for x in itertools.product(*axes)]
     start_costs = np.array([np.sum(cost(x) ** 2) for x in starts])
     evaluations = len(starts)
-    span = upper - lower
     best, best_cost, solution = None, math.inf, None
-    # Least squares from the best grid points: the crack depth's flat parts hold a
-    # single search in a local minimum (the wear scale left at its start, the crack
-    # law bent to make up for it) where the grid's best point lies on the wrong side.
+    # Least squares from the best grid points: the crack depth's flat parts can hold
+    # a single search in a local minimum where the grid's best point lies on the
+    # wrong side.
     for k in np.argsort(start_costs, kind="stable")[:_LEAST_SQUARES_STARTS]:
         inside = np.clip(starts[k], lower + 1e-9 * span, upper - 1e-9 * span)
-        found = least_squares(cost, inside, bounds=(lower, upper), method="trf",
-                              x_scale=np.maximum(span / 10.0, 1e-12), diff_step=1e-6,
-                              xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
-        evaluations += int(found.nfev)
+        found = least_squares(cost, inside, jac=jacobian, bounds=(lower, upper), method="trf",
+                              x_scale=np.maximum(span / 10.0, 1e-12), xtol=1e-12, ftol=1e-12,
+                              gtol=1e-12, max_nfev=2000)
+        evaluations += int(found.nfev) + 2 * len(names) * int(found.njev)
         for x, value in ((found.x, float(np.sum(found.fun ** 2))), (starts[k], start_costs[k])):
             if value < best_cost:
                 best, best_cost, solution = x, value, found
