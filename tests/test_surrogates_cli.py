@@ -130,6 +130,27 @@ def test_missing_target_column_is_a_one_line_error(dataset, tmp_path, capsys):
     assert not (tmp_path / "m").exists()
 
 
+def test_train_with_chosen_transforms(dataset, tmp_path, capsys):
+    path, frame = dataset
+    args = ["train", "--data", str(path), "--targets", "wear_area_mm2", "di_per_axle",
+            "--kind", "poly", "--out", str(tmp_path / "m")]
+    # Without --transforms the positive, wide-ranging worn area is logged (auto).
+    assert main([*args, "--transforms", "wear_area_mm2=asinh"]) == 0
+    card = json.loads((tmp_path / "m" / "model.json").read_text())
+    kinds = {o["name"]: o["transform"]["kind"] for o in card["outputs"]}
+    assert kinds == {"wear_area_mm2": "asinh", "di_per_axle": "identity"}
+    assert card["hyperparameters"]["transforms"] == {"wear_area_mm2": "asinh"}
+    capsys.readouterr()
+    for pair, message in (("wear_area_mm2", "expected TARGET=KIND"),
+                          ("tgamma_N=log", "tgamma_N is not one of --targets"),
+                          ("wear_area_mm2=sqrt", "the kind must be one of log, asinh, identity"),
+                          ("di_per_axle=log", "log transform for di_per_axle needs positive")):
+        assert main([*args[:-1], str(tmp_path / "bad"), "--transforms", pair]) == 2
+        error = capsys.readouterr().err
+        assert error.count("\n") == 1 and message in error, error
+        assert not (tmp_path / "bad").exists()
+
+
 def test_bad_model_folder_is_a_one_line_error(tmp_path, capsys):
     (tmp_path / "q.csv").write_text("radius_m\n300\n")
     assert main(["predict", "--model", str(tmp_path / "none"), "--input",

@@ -10,6 +10,7 @@ import pandas as pd
 
 import surrogates  # its submodules (scikit-learn, torch) load when a command uses them
 from planner.decisions import decision_agreement, decision_pairs
+from surrogates.transforms import KINDS as TRANSFORM_KINDS
 
 KINDS = ("poly", "nn")
 
@@ -61,20 +62,49 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--storage", default=None, metavar="URL",
                         help="with --tune: Optuna storage shared by workers, e.g. "
                              "sqlite:///study.db")
+    parser.add_argument("--transforms", nargs="+", default=None, metavar="TARGET=KIND",
+                        help="transform of a target before fitting: log, asinh or identity "
+                             "(default: chosen per target from its training values)")
     parser.add_argument("--parity", type=Path, default=None,
                         help="also write a parity plot of the held-out rows to this PNG")
     parser.set_defaults(run=run)
 
 
+def target_transforms(pairs, targets) -> dict | str:
+    """``--transforms TARGET=KIND ...`` as the estimators' ``transforms``
+    (``"auto"`` without any); an unknown target or a malformed pair is refused.
+
+    >>> target_transforms(["a=log"], ["a", "b"])
+    {'a': 'log'}
+    """
+    if not pairs:
+        return "auto"
+    chosen = {}
+    for pair in pairs:
+        target, sep, kind = pair.partition("=")
+        if not sep or not target or not kind:
+            raise ValueError(f"--transforms {pair}: expected TARGET=KIND, for example "
+                             "crack_growth_mm_per_MGT=asinh")
+        if target not in targets:
+            raise ValueError(f"--transforms {pair}: {target} is not one of --targets")
+        if kind not in TRANSFORM_KINDS:
+            raise ValueError(f"--transforms {pair}: the kind must be one of "
+                             f"{', '.join(TRANSFORM_KINDS)}")
+        chosen[target] = kind
+    return chosen
+
+
 def build_model(args):
     """The unfitted surrogate the options describe."""
+    transforms = target_transforms(getattr(args, "transforms", None), args.targets)
     if args.kind == "poly":
-        return surrogates.PolynomialSurrogate(degree=args.degree, random_state=args.seed)
+        return surrogates.PolynomialSurrogate(degree=args.degree, random_state=args.seed,
+                                              transforms=transforms)
     chosen = {name: getattr(args, name) for name in ("lr", "weight_decay", "batch_size", "patience")
               if getattr(args, name) is not None}
     return surrogates.NeuralSurrogate(hidden=tuple(args.hidden), epochs=args.epochs,
                                       ensemble=args.ensemble, seed=args.seed, device=args.device,
-                                      **chosen)
+                                      transforms=transforms, **chosen)
 
 
 def run(args) -> int:
