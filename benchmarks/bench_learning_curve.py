@@ -35,7 +35,7 @@ SIZES = (250, 500, 1000, 2000, 4000, 8000, 16000)
 #: Crack growth is zero where T-gamma stays below the energy index's threshold:
 #: the test set holds zeros that a small training subset may not, and a log
 #: transform chosen on it could not score them; asinh at every size, as the
-#: default model chooses on its full training set.
+#: default model is trained (``--transforms``).
 TRANSFORMS = {"crack_growth_mm_per_MGT": "asinh", "low_crack_growth_mm_per_MGT": "asinh"}
 #: Held-out R² the default model is to reach (transformed scale).
 GOALS = {**{f"{rail}{name}": 0.98 for rail in ("", "low_")

@@ -14,12 +14,13 @@ package, a neural-network ensemble trained on
     magicwear train --data datasets/reference_lhs_1000.parquet \\
         datasets/reference_lhs_20000.parquet datasets/reference_lhs_20000_seed4.parquet \\
         --test-data datasets/reference_lhs_2000.parquet --kind nn --seed 0 \\
-        --hidden 64 64 64 --epochs 2000 --lr 2e-3 --weight-decay 1e-3 --batch-size 512 \\
+        --hidden 64 64 64 --epochs 4000 --lr 2e-3 --weight-decay 1e-3 --batch-size 512 \\
         --patience 150 \\
         --targets crack_growth_mm_per_MGT natural_wear_mm_per_MGT di_per_axle fi_surf \\
                   tgamma_N wear_area_mm2 low_crack_growth_mm_per_MGT \\
                   low_natural_wear_mm_per_MGT low_di_per_axle low_fi_surf low_tgamma_N \\
                   low_wear_area_mm2 \\
+        --transforms crack_growth_mm_per_MGT=asinh low_crack_growth_mm_per_MGT=asinh \\
         --out planner/data/default_model
 
 A store version loads as a :class:`CalibratedModel`: the surrogate's answers
