@@ -308,6 +308,7 @@ def test_refit_simulates_near_the_curves_and_promotes_a_closer_surrogate(
     error = record["held_out_error"]
     assert error["candidate"] < error["current"] - 0.01
     assert error["candidate"] < record["refit"]["calibration_only"]["held_out_error"]
+    assert record["refit"]["refitted_surrogate_kept"] is True
     # 16 distinct vehicle queries, each with 3 perturbations; all converge.
     assert record["refit"]["scenarios"] == 64 and record["refit"]["rows_added"] == 64
     assert record["refit"]["dataset_rows"] == 32
@@ -333,6 +334,36 @@ def test_refit_simulates_near_the_curves_and_promotes_a_closer_surrogate(
     assert calibration.value("wear_scale") == pytest.approx(1.3, rel=0.05)
 
 
+def test_a_refit_worse_than_the_calibration_alone_is_not_kept(tmp_path, wide_surrogate,
+                                                               refit_measurements, monkeypatch):
+    from planner.retrain import refit as refit_module
+
+    fit = refit_module.refit_surrogate
+
+    def scrambled(surrogate, rows):
+        targets = [o["name"] for o in surrogate.card_["outputs"]]
+        order = np.random.default_rng(0).permutation(len(rows))
+        rows = rows.copy()
+        rows[targets] = rows[targets].to_numpy()[order]
+        return fit(surrogate, rows)
+
+    monkeypatch.setattr(refit_module, "refit_surrogate", scrambled)
+    ingest(refit_measurements, tmp_path / "m.sqlite")
+    outcome = run_retrain(options(tmp_path, wide_surrogate, refit=True, refit_scenarios=3,
+                                  workers=1), echo=lambda line: None)
+    record = outcome.record
+    # The calibration through the current surrogate is the candidate, and it is promoted
+    # with that surrogate, not the refitted one.
+    assert record["refit"]["refitted_surrogate_kept"] is False
+    assert record["held_out_error"]["candidate"] == \
+        record["refit"]["calibration_only"]["held_out_error"]
+    assert any("not below the calibration alone" in line for line in outcome.lines)
+    assert outcome.promoted and outcome.current == "v2"
+    store = ModelStore(tmp_path / "store")
+    assert not (store.version_path("v2") / "refit_rows.parquet").exists()
+    assert surrogates.load(store.version_path("v2") / "surrogate").card_["training"]["rows"] == 32
+
+
 def test_refit_never_promotes_a_worse_candidate(tmp_path, global_surrogate, refit_measurements,
                                                  monkeypatch):
     from planner.retrain import refit as refit_module
@@ -352,7 +383,7 @@ def test_refit_never_promotes_a_worse_candidate(tmp_path, global_surrogate, refi
     outcome = run_retrain(options(tmp_path, global_surrogate, refit=True, refit_scenarios=2,
                                   workers=1), echo=lambda line: None)
     error = outcome.record["held_out_error"]
-    assert error["candidate"] > error["current"]                 # the refit made it worse
+    assert error["candidate"] > error["current"]
     assert not outcome.promoted and outcome.current == "v1"
     store = ModelStore(tmp_path / "store")
     assert store.current() == "v1" and store.versions() == [1]

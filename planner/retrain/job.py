@@ -16,7 +16,8 @@
    the calibrated parameters, refits the surrogate on its training data and
    those rows and fits the parameters again through the refitted surrogate
    (:func:`planner.retrain.refit.refit`); the candidate is then that
-   surrogate with that calibration;
+   surrogate with that calibration where its held-out error is lower than
+   the calibration's through the current surrogate, else the latter;
 6. promotes a new version (the candidate surrogate with the new
    ``calibration.json``; after a refit also the rows it added) only when
    its RMS log error on the held-out curves is lower than the current
@@ -249,15 +250,25 @@ def run_retrain(options: RetrainOptions, echo=print) -> RetrainOutcome:
                             progress=options.progress, say=say)
             refit_record = {**outcome.record, "calibration_only": {
                 "held_out_error": candidate_error, "values": result.values}}
-            base_train = base(train, outcome.surrogate)
-            base_held = base(held, outcome.surrogate)
-            result = fit_calibration(base_train, train, start, options.fit)
-            candidate_error = rms_error(base_held, held, result.calibration)
+            refit_result = fit_calibration(base(train, outcome.surrogate), train, start,
+                                           options.fit)
+            refit_error = rms_error(base(held, outcome.surrogate), held, refit_result.calibration)
+            # The refitted surrogate is the candidate only where it does better on the
+            # held-out curves than the calibration through the current one.
+            refit_record["refitted_surrogate_kept"] = bool(refit_error < candidate_error)
+            if refit_error < candidate_error:
+                result, candidate_error = refit_result, refit_error
 
-            def write_surrogate(folder, fitted=outcome.surrogate, provenance=outcome.provenance):
-                surrogates.save(fitted, folder, provenance=provenance)
+                def write_surrogate(folder, fitted=outcome.surrogate,
+                                    provenance=outcome.provenance):
+                    surrogates.save(fitted, folder, provenance=provenance)
 
-            extra = {REFIT_ROWS: lambda path, rows=outcome.rows: rows.to_parquet(path, index=False)}
+                extra = {REFIT_ROWS: lambda path, rows=outcome.rows: rows.to_parquet(path,
+                                                                                     index=False)}
+            else:
+                say(f"refit: calibrated through the refitted surrogate the held-out RMS log "
+                    f"error is {refit_error:.4f}, not below the calibration alone: the current "
+                    "surrogate stays the candidate's")
         improvement = current_error - candidate_error
         promote = improvement >= options.min_improvement
         changes = {name: {"from": result.start[name], "to": result.values[name],
