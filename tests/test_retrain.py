@@ -356,7 +356,8 @@ def test_a_refit_worse_than_the_calibration_alone_is_not_kept(tmp_path, wide_sur
     # with that surrogate, not the refitted one.
     assert record["refit"]["refitted_surrogate_kept"] is False
     assert record["held_out_error"]["candidate"] == \
-        record["refit"]["calibration_only"]["held_out_error"]
+        record["refit"]["calibration_only"]["held_out_error"] < \
+        record["refit"]["refitted_held_out_error"]
     assert any("not below the calibration alone" in line for line in outcome.lines)
     assert outcome.promoted and outcome.current == "v2"
     store = ModelStore(tmp_path / "store")
