@@ -334,8 +334,8 @@ def test_refit_simulates_near_the_curves_and_promotes_a_closer_surrogate(
     assert calibration.value("wear_scale") == pytest.approx(1.3, rel=0.05)
 
 
-def test_a_refit_worse_than_the_calibration_alone_is_not_kept(tmp_path, wide_surrogate,
-                                                               refit_measurements, monkeypatch):
+def _scramble_refits(monkeypatch):
+    """Refits on rows whose targets were shuffled: candidates worse by construction."""
     from planner.retrain import refit as refit_module
 
     fit = refit_module.refit_surrogate
@@ -348,6 +348,11 @@ def test_a_refit_worse_than_the_calibration_alone_is_not_kept(tmp_path, wide_sur
         return fit(surrogate, rows)
 
     monkeypatch.setattr(refit_module, "refit_surrogate", scrambled)
+
+
+def test_a_refit_worse_than_the_calibration_alone_is_not_kept(tmp_path, wide_surrogate,
+                                                               refit_measurements, monkeypatch):
+    _scramble_refits(monkeypatch)
     ingest(refit_measurements, tmp_path / "m.sqlite")
     outcome = run_retrain(options(tmp_path, wide_surrogate, refit=True, refit_scenarios=3,
                                   workers=1), echo=lambda line: None)
@@ -367,19 +372,7 @@ def test_a_refit_worse_than_the_calibration_alone_is_not_kept(tmp_path, wide_sur
 
 def test_refit_never_promotes_a_worse_candidate(tmp_path, global_surrogate, refit_measurements,
                                                  monkeypatch):
-    from planner.retrain import refit as refit_module
-
-    fit = refit_module.refit_surrogate
-
-    def scrambled(surrogate, rows):
-        # A refit on rows whose targets were shuffled: a candidate that is worse by construction.
-        targets = [o["name"] for o in surrogate.card_["outputs"]]
-        order = np.random.default_rng(0).permutation(len(rows))
-        rows = rows.copy()
-        rows[targets] = rows[targets].to_numpy()[order]
-        return fit(surrogate, rows)
-
-    monkeypatch.setattr(refit_module, "refit_surrogate", scrambled)
+    _scramble_refits(monkeypatch)
     ingest(refit_measurements, tmp_path / "m.sqlite")
     outcome = run_retrain(options(tmp_path, global_surrogate, refit=True, refit_scenarios=2,
                                   workers=1), echo=lambda line: None)
