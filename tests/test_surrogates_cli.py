@@ -131,7 +131,7 @@ def test_missing_target_column_is_a_one_line_error(dataset, tmp_path, capsys):
 
 
 def test_train_with_chosen_transforms(dataset, tmp_path, capsys):
-    path, frame = dataset
+    path, _ = dataset
     args = ["train", "--data", str(path), "--targets", "wear_area_mm2", "di_per_axle",
             "--kind", "poly", "--out", str(tmp_path / "m")]
     # Without --transforms the positive, wide-ranging worn area is logged (auto).

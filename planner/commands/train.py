@@ -96,7 +96,7 @@ def target_transforms(pairs, targets) -> dict | str:
 
 def build_model(args):
     """The unfitted surrogate the options describe."""
-    transforms = target_transforms(getattr(args, "transforms", None), args.targets)
+    transforms = target_transforms(args.transforms, args.targets)
     if args.kind == "poly":
         return surrogates.PolynomialSurrogate(degree=args.degree, random_state=args.seed,
                                               transforms=transforms)
