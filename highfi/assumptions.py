@@ -69,6 +69,11 @@ class ModelAssumptions:
     scatter_stretch_max : float
         Largest ratio of a mapped offset to its straight-track offset
         (:func:`highfi.scatter_shape.curve_offsets_mm`).
+    scatter_resteers : float
+        0: at each offset of the scatter the wheelsets keep their
+        equilibrium's yaw angles and only their spins are solved again; 1:
+        their yaw angles are solved again too, the bogie re-steering
+        quasi-statically at every offset (:mod:`highfi.curving.offsets`).
     """
 
     gauge_angle_rad: float = sourced(
@@ -98,15 +103,22 @@ class ModelAssumptions:
         "1.3-1.45 times the straight track's (QN1, R4000: passenger 1.45 against 1.14 mm, "
         "freight 2.62 against 1.82)",
         lo=1.0, hi=5.0)
+    scatter_resteers: float = sourced(
+        0.0, "-", "magicwear's choice, against the time-domain tier: at a given shift to the "
+        "rails the leading wheelset's mean angle of attack stays at its equilibrium's (QN1, "
+        "every preset); with the yaws held the quasi-static T-gamma of 414 default-space "
+        "scenarios lies x0.97 from the tier's in the median (log-ratio standard deviation "
+        "0.44), re-steered x1.59 (1.37)", lo=0.0, hi=1.0)
 
     def __post_init__(self):
         check_fields(self)
         if self.scatter_nodes != int(self.scatter_nodes):
             raise ValueError("ModelAssumptions: scatter_nodes must be a whole number, got "
                              f"{self.scatter_nodes!r}")
-        if self.scatter_follows_curve not in (0.0, 1.0):
-            raise ValueError("ModelAssumptions: scatter_follows_curve must be 0 or 1, got "
-                             f"{self.scatter_follows_curve!r}")
+        for name in ("scatter_follows_curve", "scatter_resteers"):
+            if getattr(self, name) not in (0.0, 1.0):
+                raise ValueError(f"ModelAssumptions: {name} must be 0 or 1, got "
+                                 f"{getattr(self, name)!r}")
         if not self.gauge_angle_rad < self.flange_angle_rad:
             raise ValueError("ModelAssumptions: gauge_angle_rad must be < flange_angle_rad, "
                              f"got {self.gauge_angle_rad!r} >= {self.flange_angle_rad!r}")

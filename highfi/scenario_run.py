@@ -25,7 +25,8 @@ from highfi.assumptions import ModelAssumptions
 from highfi.constants import GRAVITY_M_PER_S2, TRACK_BASE_M
 from highfi.curving import (CONVERGED_RESIDUAL, POINT_FIELDS, contact_work, geometry_table,
                             solve_curving)
-from highfi.curving.offsets import OFFSET_TOLERANCE, flange_limits_mm, solve_offset_state
+from highfi.curving.offsets import (OFFSET_TOLERANCE, flange_limits_mm, offset_unknowns,
+                                    solve_offset_state)
 from highfi.curving_inputs import scenario_curving_parameters
 from highfi.damage import DamageParameters, wlrm_grade_factor
 from highfi.profiles import Profile
@@ -72,6 +73,7 @@ class _Run:
             1 + 2 * scenario.lateral_acceleration_m_per_s2 * self.vehicle.cg_height_m
             / (GRAVITY_M_PER_S2 * TRACK_BASE_M))
         self.work = contact_work(20, 20)
+        self.resteer = bool(assumptions.scatter_resteers)
         self.rail_damage = (RailDamage(), RailDamage())
         self.equilibria, self.nodes = [], []
         self.elapsed = dict.fromkeys(("geometry", "equilibrium", "damage"), 0.0)
@@ -95,7 +97,8 @@ class _Run:
             geometry, X[0] * 1e3, self.bin_samples_mm, self.conicity,
             self.assumptions.scatter_stretch_max))
         computed, starts, node_states = {}, {}, []
-        jacobians = {side: np.full((4, 4), np.nan) for side in (-1.0, 0.0, 1.0)}
+        size = offset_unknowns(self.resteer)[0].size
+        jacobians = {side: np.full((size, size), np.nan) for side in (-1.0, 0.0, 1.0)}
         # From the centre outwards, each offset started from its inner
         # neighbour's state and Jacobian.
         for n in np.argsort(np.abs(offsets_mm), kind="stable"):
@@ -135,7 +138,7 @@ class _Run:
         points = np.zeros((2, 2, 2, len(POINT_FIELDS)))
         state, worst = solve_offset_state(X, start, offset_mm * 1e-3, limits[0] * 1e-3,
                                           limits[1] * 1e-3, self.parameters, table, self.work,
-                                          points, jacobian)
+                                          points, jacobian, self.resteer)
         shifts = geometry.shifts_mm
         rows = [geometry.interpolate(min(max(state[3 * i] * 1e3, shifts[0]), shifts[-1]))
                 for i in range(2)]

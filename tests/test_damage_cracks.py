@@ -55,7 +55,7 @@ def test_fatigue_growth_law():
     params = DamageParameters(fatigue_alpha_si=1e8, fatigue_beta_si=3.0)
     assert fatigue_crack_growth_mm(100e6, "SI", params) == pytest.approx(100.0 ** 3 / 1e8)
     assert fatigue_crack_growth_mm(0.0) == 0.0
-    assert fatigue_crack_growth_mm(50.0, "EI") == pytest.approx(50.0 ** 0.528 / 1.15e6)
+    assert fatigue_crack_growth_mm(50.0, "EI") == pytest.approx(50.0 ** 0.528 / 1.09e6)
 
 
 def test_default_stress_index_growth_is_of_order_1e7_to_1e5_mm_per_passage():

@@ -16,7 +16,7 @@ from highfi.scenario_run import patch_records
 DEFAULT = DamageParameters()
 # The chain's wear under a patch's centre per newton of T-gamma and passage that the
 # default alpha was calibrated with (DamageParameters' source, bench_crack_calibration.py).
-KAPPA_MM_PER_N = 2.48e-8
+KAPPA_MM_PER_N = 2.62e-8
 
 
 def net_depth_growth_mm(tgamma_N, params=DEFAULT, kappa=KAPPA_MM_PER_N):

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from highfi import Scenario, simulate
 from highfi.curving import contact_work, geometry_table, solve_curving
 from highfi.curving.offsets import (_ANGLE, OFFSET_TOLERANCE, _carrying, flange_limits_mm,
-                                    offset_state, solve_offset_state)
+                                    offset_state, offset_unknowns, solve_offset_state)
 from highfi.curving.model import residual
 from highfi.curving_inputs import scenario_curving_parameters
 from highfi.assumptions import ModelAssumptions
@@ -135,33 +135,44 @@ def r800():
     return parameters, geometry, X, points
 
 
-def test_zero_offset_is_the_equilibrium(r800):
+@pytest.mark.parametrize("resteer", [False, True])
+def test_zero_offset_is_the_equilibrium(r800, resteer):
     parameters, geometry, X, points = r800
     table = geometry_table(geometry)
     node_points = np.zeros_like(points)
+    unknowns, steps = offset_unknowns(resteer)
     state, worst = offset_state(X, X, 0.0, -6.2e-3, 6.2e-3, parameters, table,
-                                contact_work(20, 20), node_points, np.full((4, 4), np.nan))
+                                contact_work(20, 20), node_points,
+                                np.full((unknowns.size,) * 2, np.nan), unknowns, steps)
     np.testing.assert_array_equal(state, X)
     assert worst < OFFSET_TOLERANCE
     np.testing.assert_allclose(node_points, points, rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.parametrize("resteer", [False, True])
 @pytest.mark.parametrize("offset_mm", [-3.0, -1.0, 0.5, 4.0])
-def test_offset_states_balance_yaw_and_torque_and_stop_at_the_flange(r800, offset_mm):
+def test_offset_states_balance_what_they_solve_and_stop_at_the_flange(r800, offset_mm, resteer):
+    """Held: the yaws stay the equilibrium's and the torques balance; re-steered: the
+    yaw moments balance too."""
     parameters, geometry, X, points = r800
     table = geometry_table(geometry)
     work = contact_work(20, 20)
     node_points = np.zeros_like(points)
-    jacobian = np.full((4, 4), np.nan)
+    unknowns, steps = offset_unknowns(resteer)
+    jacobian = np.full((unknowns.size,) * 2, np.nan)
     state, worst = offset_state(X, X, offset_mm * 1e-3, -6.2e-3, 6.2e-3, parameters, table,
-                                work, node_points, jacobian)
+                                work, node_points, jacobian, unknowns, steps)
     assert worst < OFFSET_TOLERANCE and np.isfinite(jacobian).all()
     for i in (0, 3):
         assert state[i] == pytest.approx(min(max(X[i] + offset_mm * 1e-3, -6.2e-3), 6.2e-3),
                                          abs=1e-15)
     R = np.empty(6)
     residual(state, parameters, table, work, node_points, R)
-    assert max(abs(R[1]), abs(R[2]), abs(R[4]), abs(R[5])) < OFFSET_TOLERANCE
+    assert max(abs(R[2]), abs(R[5])) < OFFSET_TOLERANCE
+    if resteer:
+        assert max(abs(R[1]), abs(R[4])) < OFFSET_TOLERANCE
+    else:
+        assert state[1] == X[1] and state[4] == X[4]
     # The released lateral balance: moving outwards needs an outward push of the track.
     assert np.sign(R[0]) == -np.sign(offset_mm) or abs(R[0]) < 1e-3
 
@@ -172,19 +183,19 @@ def test_a_neighbours_jacobian_leads_to_the_same_offset_state(r800):
     table = geometry_table(geometry)
     work = contact_work(20, 20)
     node_points = np.zeros_like(points)
+    unknowns, steps = offset_unknowns(True)
     inner_jacobian = np.full((4, 4), np.nan)
     inner, _ = offset_state(X, X, 1e-3, -6.2e-3, 6.2e-3, parameters, table, work, node_points,
-                            inner_jacobian)
+                            inner_jacobian, unknowns, steps)
     carried, worst = offset_state(X, inner, 2e-3, -6.2e-3, 6.2e-3, parameters, table, work,
-                                  node_points, inner_jacobian)
+                                  node_points, inner_jacobian, unknowns, steps)
     fresh_jacobian = np.full((4, 4), np.nan)
     fresh, fresh_worst = offset_state(X, inner, 2e-3, -6.2e-3, 6.2e-3, parameters, table, work,
-                                      node_points, fresh_jacobian)
+                                      node_points, fresh_jacobian, unknowns, steps)
     assert max(worst, fresh_worst) < OFFSET_TOLERANCE
     # Yaw [rad] and spin [-] of both wheelsets agree within what two states whose scaled
     # residuals are each below the tolerance can differ by, to first order:
     # |J^-1| (2 tolerance) per unknown, J the Jacobian of the scaled balances.
-    unknowns = [1, 2, 4, 5]
     bound = np.abs(np.linalg.inv(fresh_jacobian)) @ np.full(4, 2 * OFFSET_TOLERANCE)
     assert np.all(np.abs(carried - fresh)[unknowns] <= 1.5 * bound)
     np.testing.assert_array_equal(carried[[0, 3]], fresh[[0, 3]])
@@ -193,37 +204,43 @@ def test_a_neighbours_jacobian_leads_to_the_same_offset_state(r800):
 def test_past_the_end_of_the_equilibriums_branch_the_wheelsets_turn_past_radial():
     """A soft heavy-haul bogie near flange contact in R 345 m (a default-space scenario).
 
-    Its offset states on the branch through the equilibrium end within a
-    tenth of a millimetre outwards: Newton's method from the equilibrium
-    stalls on a residual of 0.08 at every positive offset node.  The balances
+    Where the bogie re-steers at every offset (``scatter_resteers = 1``), its
+    offset states on the branch through the equilibrium end within a tenth
+    of a millimetre outwards: Newton's method from the equilibrium stalls on
+    a residual of 0.08 at every positive offset node.  The balances
     have a root there with both wheelsets turned past radial (negative yaw,
     the flange pointing away from the high rail); :func:`solve_offset_state`
-    finds it, and the scenario converges at every node.
+    finds it, and the scenario converges at every node, as it does with the
+    yaws held (the default).
     """
     scenario = Scenario(vehicle="heavy_haul", axle_load_kN=247.0, radius_m=345.0,
                         speed_kmh=52.0, kx_MN_per_m=1.56, ky_MN_per_m=0.42, cant_mm=82.0,
                         friction=0.6, hardness_HB=371.0, rail_wear_mm=5.4)
     geometry = scenario_geometry(scenario, preset(scenario.vehicle).wheel_radius_m)
-    parameters = scenario_curving_parameters(scenario, ModelAssumptions())
+    resteering = ModelAssumptions(scatter_resteers=1.0)
+    parameters = scenario_curving_parameters(scenario, resteering)
     X, points, _, worst = solve_curving(parameters, geometry)
     assert worst < 1e-4 and abs(X[1]) < 1e-3
     low, high = flange_limits_mm(geometry, ModelAssumptions().flange_angle_rad)
     table, work = geometry_table(geometry), contact_work(20, 20)
     R = np.empty(6)
+    unknowns, steps = offset_unknowns(True)
     for offset_m in (0.25e-3, 0.5e-3, 1e-3):
         node_points = np.zeros_like(points)
         _, stalled = offset_state(X, X, offset_m, low * 1e-3, high * 1e-3, parameters, table,
-                                  work, node_points, np.full((4, 4), np.nan))
+                                  work, node_points, np.full((4, 4), np.nan), unknowns, steps)
         assert stalled > 0.02   # 0.046 at 0.25 mm on the shipped run-in table
         state, worst = solve_offset_state(X, X, offset_m, low * 1e-3, high * 1e-3, parameters,
-                                          table, work, node_points, np.full((4, 4), np.nan))
+                                          table, work, node_points, np.full((4, 4), np.nan),
+                                          resteer=True)
         assert worst < OFFSET_TOLERANCE
         residual(state, parameters, table, work, node_points, R)
         assert max(abs(R[1]), abs(R[2]), abs(R[4]), abs(R[5])) == pytest.approx(worst)
         assert state[0] == pytest.approx(X[0] + offset_m, abs=1e-15)
         assert state[1] < -10e-3 and state[4] < -10e-3
-    result = simulate(scenario)
-    assert result.converged and all(node["converged"] for node in result.node_records)
+    for assumptions in (resteering, ModelAssumptions()):
+        result = simulate(scenario, assumptions=assumptions)
+        assert result.converged and all(node["converged"] for node in result.node_records)
 
 
 def test_vanishing_scatter_gives_the_single_point_results():

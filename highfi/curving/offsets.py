@@ -4,18 +4,28 @@ The contact scatter (:mod:`highfi.scatter`) moves both wheelsets of a bogie
 laterally by an offset from their equilibrium positions relative to the
 rails: the track irregularities, gauge variation and wheel tolerances that
 cause it have wavelengths longer than the wheelbase, so the two wheelsets
-share it.  At the offset position the yaw-moment and torque balances of both
-wheelsets are solved again for their yaw angles and spins
-(:func:`offset_state`): the bogie re-steers quasi-statically, which holds
-for the wavelengths of alignment irregularities (3-25 m, 1-3 Hz at
-100 km/h) against the bogie's yaw response.  The lateral force balance is
-released: the difference is the dynamic force of the track that holds the
-wheelsets at the offset.  Inertia in yaw is neglected (the time-domain tier
-resolves it).  The
-shift cannot pass flange contact (:func:`flange_limits_mm`): an offset that
-would press the flange further into the rail leaves the wheelset in flange
-contact, so the probability of every larger offset is carried by the
-flange-contact state.
+share it.  At the offset position (:func:`offset_state`) each wheelset
+keeps its equilibrium's yaw angle and only the torque balances are solved
+again, for the spins (the default, ``ModelAssumptions.scatter_resteers =
+0``); or, with ``scatter_resteers = 1``, the yaw-moment balances too, for
+the yaw angles (the bogie re-steers quasi-statically at every offset).
+The lateral force balance is released: the difference is the dynamic force
+of the track that holds the wheelsets at the offset.
+
+Why the yaws are held: a wheelset that wanders about its equilibrium is
+moving, and its yaw follows its lateral velocity, not its shift.  In the
+time-domain tier (:mod:`highfi.dynamics`, QN1) the leading wheelset's mean
+angle of attack at a given shift to the rails stays at its equilibrium's
+across the spread (freight wagon in R2500: 0.03-0.18 mrad over shifts of
+-2.4 to +3.8 mm, equilibrium 0.10 mrad), while the quasi-statically
+re-steered bogie yaws by 3.5 mrad at -1.6 mm and its T-gamma rises to
+140 N against the tier's 11 N.  Held, the quasi-static T-gamma of 414
+default-space scenarios lies within x0.97 of the tier's in the median
+(standard deviation of the log ratio 0.44; re-steered x1.59 and 1.37;
+``benchmarks/bench_fidelity.py``).  The shift cannot pass flange contact
+(:func:`flange_limits_mm`): an offset that would press the flange further
+into the rail leaves the wheelset in flange contact, so the probability of
+every larger offset is carried by the flange-contact state.
 """
 
 from __future__ import annotations
@@ -28,8 +38,8 @@ from highfi.curving.model import residual
 from highfi.curving.solver import jacobian
 from highfi.geometry import FIELDS
 
-__all__ = ["flange_limits_mm", "rolling_radius_difference_mm", "offset_state",
-           "solve_offset_state", "OFFSET_TOLERANCE"]
+__all__ = ["flange_limits_mm", "rolling_radius_difference_mm", "offset_unknowns",
+           "offset_state", "solve_offset_state", "OFFSET_TOLERANCE"]
 
 _GAP = FIELDS.index("gap_mm")
 _ANGLE = FIELDS.index("contact_angle_rad")
@@ -38,10 +48,11 @@ _RADIUS = FIELDS.index("rolling_radius_m")
 #: Largest scaled yaw-moment or torque residual of an offset state [-]
 #: (the equilibrium's own tolerance, :data:`highfi.curving.CONVERGED_RESIDUAL`).
 OFFSET_TOLERANCE = 1e-4
-# The unknowns re-solved (yaw and spin of each wheelset, indices into the
-# state) and their largest steps [rad, -], as the equilibrium solver's.
-_UNKNOWNS = np.array([1, 2, 4, 5])
-_MAX_STEPS = np.array([4e-3, 3e-3, 4e-3, 3e-3])
+# The unknowns re-solved at an offset (indices into the state) and their
+# largest steps [rad, -], as the equilibrium solver's: the spins alone where
+# the yaws are held, the yaw and spin of each wheelset where the bogie re-steers.
+_HELD = (np.array([2, 5]), np.array([3e-3, 3e-3]))
+_RESTEERED = (np.array([1, 2, 4, 5]), np.array([4e-3, 3e-3, 4e-3, 3e-3]))
 _ITERATIONS = 30
 #: Sizes of the wheelsets' yaw angles [rad] that start the search for an
 #: offset state off the branch through the equilibrium (:func:`_turned_starts`
@@ -119,18 +130,47 @@ def flange_limits_mm(geometry, flange_angle_rad: float) -> tuple[float, float]:
     return low, high
 
 
-@njit(cache=True)
-def _worst(R):
-    return max(abs(R[1]), abs(R[2]), abs(R[4]), abs(R[5]))
+def offset_unknowns(resteer: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The state's entries an offset state solves for, and their largest steps.
+
+    Parameters
+    ----------
+    resteer : bool
+        False: the spins alone (the yaws held at the equilibrium's); True:
+        the yaw and spin of each wheelset (``ModelAssumptions.scatter_resteers``).
+
+    Returns
+    -------
+    (unknowns, max_steps) : tuple of ndarray
+        Indices into ``[y1, psi1, w1, y2, psi2, w2]``, and the largest
+        Newton step of each [rad, -].
+
+    Examples
+    --------
+    >>> [int(k) for k in offset_unknowns(False)[0]], [int(k) for k in offset_unknowns(True)[0]]
+    ([2, 5], [1, 2, 4, 5])
+    """
+    return _RESTEERED if resteer else _HELD
 
 
 @njit(cache=True)
-def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points, J):
+def _worst(R, unknowns):
+    worst = 0.0
+    for k in unknowns:
+        worst = max(worst, abs(R[k]))
+    return worst
+
+
+@njit(cache=True)
+def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points, J, unknowns,
+                 max_steps):
     """The state at a lateral offset from the equilibrium (see the module notes).
 
-    Newton's method on the yaw-moment and torque balances of both wheelsets
-    in their yaw angles and spins, started from a neighbouring offset's
-    state and its last Jacobian, with a forward-difference Jacobian
+    Newton's method on the balances of ``unknowns`` (:func:`offset_unknowns`:
+    the torque balances in the spins, or the yaw-moment and torque balances
+    in the yaws and spins), the other entries the equilibrium's, started
+    from a neighbouring offset's state and its last Jacobian, with a
+    forward-difference Jacobian
     (the equilibrium solver's, :func:`highfi.curving.solver.jacobian`)
     evaluated afresh whenever a step fails to halve the residual, steps
     bounded as the equilibrium solver's and halved while the residual grows.
@@ -149,57 +189,63 @@ def offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points,
         As for :func:`highfi.curving.model.residual`.
     points : ndarray, shape (2, 2, 2, len(POINT_FIELDS))
         Receives the contact points of the offset state.
-    J : ndarray, shape (4, 4)
-        The Jacobian to start from, ``d R[yaw and torque rows] / d X[yaw and
-        spin]`` (NaN in ``J[0, 0]``: none yet, one is evaluated); left
-        holding the last Jacobian used, for the next offset outwards.
+    J : ndarray, shape (m, m)
+        The Jacobian to start from, ``d R[unknowns] / d X[unknowns]`` (NaN in
+        ``J[0, 0]``: none yet, one is evaluated); left holding the last
+        Jacobian used, for the next offset outwards.
+    unknowns, max_steps : ndarray, shape (m,)
+        :func:`offset_unknowns`.
 
     Returns
     -------
     (X, worst) : tuple
-        The offset state and its largest scaled yaw-moment or torque
-        residual (below :data:`OFFSET_TOLERANCE` when found).
+        The offset state and its largest scaled residual of the balances
+        solved (below :data:`OFFSET_TOLERANCE` when found).
     """
-    X = X_start.copy()
+    m = unknowns.size
+    X = X_eq.copy()
+    for c in range(m):
+        X[unknowns[c]] = X_start[unknowns[c]]
     for i in range(2):
         y = X_eq[3 * i]
         X[3 * i] = min(max(y + offset_m, min(low_m, y)), max(high_m, y))
     R = np.empty(6)
     R_trial = np.empty(6)
-    rhs = np.empty(4)
+    rhs = np.empty(m)
     full = np.empty((6, 6))
     residual(X, P, table, work, points, R)
-    worst = _worst(R)
+    worst = _worst(R, unknowns)
     fresh = not np.isnan(J[0, 0])
     for _ in range(_ITERATIONS):
         if worst < OFFSET_TOLERANCE:
             break
         if not fresh:
-            jacobian(X, P, table, work, points, R, full, 1)
-            for r in range(4):
-                for c in range(4):
-                    J[r, c] = full[_UNKNOWNS[r], _UNKNOWNS[c]]
+            # Only the columns of the unknowns' kind and after (1: yaws, 2: spins).
+            jacobian(X, P, table, work, points, R, full, unknowns[0] % 3)
+            for r in range(m):
+                for c in range(m):
+                    J[r, c] = full[unknowns[r], unknowns[c]]
             fresh = True
-        for r in range(4):
-            rhs[r] = -R[_UNKNOWNS[r]]
-        step = np.linalg.solve(J + 1e-12 * np.eye(4), rhs)
+        for r in range(m):
+            rhs[r] = -R[unknowns[r]]
+        step = np.linalg.solve(J + 1e-12 * np.eye(m), rhs)
         scale = 1.0
-        for c in range(4):
-            scale = min(scale, _MAX_STEPS[c] / max(abs(step[c]), 1e-300))
+        for c in range(m):
+            scale = min(scale, max_steps[c] / max(abs(step[c]), 1e-300))
         X_start = X.copy()
         for _ in range(12):
-            for c in range(4):
-                X[_UNKNOWNS[c]] = X_start[_UNKNOWNS[c]] + scale * step[c]
+            for c in range(m):
+                X[unknowns[c]] = X_start[unknowns[c]] + scale * step[c]
             residual(X, P, table, work, points, R_trial)
-            if _worst(R_trial) < worst:
+            if _worst(R_trial, unknowns) < worst:
                 break
             scale *= 0.5
         # Keep the Jacobian while it at least halves the residual.
-        fresh = _worst(R_trial) < 0.5 * worst
+        fresh = _worst(R_trial, unknowns) < 0.5 * worst
         R[:] = R_trial
-        worst = _worst(R)
+        worst = _worst(R, unknowns)
     residual(X, P, table, work, points, R)
-    return X, _worst(R)
+    return X, _worst(R, unknowns)
 
 
 def _turned_starts(X_eq, offset_m):
@@ -218,7 +264,8 @@ def _turned_starts(X_eq, offset_m):
             yield start
 
 
-def solve_offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points, J):
+def solve_offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points, J,
+                       resteer=False):
     """:func:`offset_state`, and where its Newton iterations stall, other starts and methods.
 
     The branch of offset states through the equilibrium is followed first:
@@ -230,42 +277,41 @@ def solve_offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, p
     flange contact (the yaw moment of the flange's creep forces changes
     steeply with yaw).
 
-    Where that branch ends (a fold: the yaw-moment and torque balances at
-    the offset shift have no root near it, and the residual's minimum
-    there is where their Jacobian is singular), the wheelsets mostly turn
-    past radial, away from the rail the offset moves them towards, as a
-    wheelset does where its rolling-radius difference exceeds what rolling
-    round the curve needs.  Newton's method is then started from the
-    equilibrium's spins and the yaws of :func:`_turned_starts`.  On 300
-    default-space scenarios (seed 7), 25 had offset states stuck at a
-    residual of 1e-3 to 0.15 (95 states); least squares from 20 random
-    starts found a root for every one of them, nearly all with both
-    wheelsets turned against the offset (a few with one wheelset each
-    way), and Newton's method from the first turned start (5 mrad) found
-    89 of them, from the second 4 more.  On the first 120 of
-    those scenarios the leading wheelset's yaw at such a root lies
-    2.7-12 mrad from the equilibrium's (median 6.5), the states on the
-    branch through it up to 23 mrad (median 1.6), and the lateral force
-    the track takes to hold the offset is 0.2-1.0 axle loads, against
-    0-1.5 on the branch: the turned states are no further from the
-    equilibrium than the branch's own.
+    Where the bogie re-steers (``resteer``) that branch can end (a fold:
+    the yaw-moment and torque balances at the offset shift have no root
+    near it, and the residual's minimum there is where their Jacobian is
+    singular); the wheelsets then mostly turn past radial, away from the
+    rail the offset moves them towards, as a wheelset does where its
+    rolling-radius difference exceeds what rolling round the curve needs.
+    Newton's method is then started from the equilibrium's spins and the
+    yaws of :func:`_turned_starts`.  On 300 default-space scenarios (seed
+    7, re-steered offsets), 25 had offset states stuck at a residual of
+    1e-3 to 0.15 (95 states); least squares from 20 random starts found a
+    root for every one of them, nearly all with both wheelsets turned
+    against the offset (a few with one wheelset each way), and Newton's
+    method from the first turned start (5 mrad) found 89 of them, from the
+    second 4 more.  With the yaws held the spins alone are solved, and no
+    such search is needed.
 
     The state with the smallest residual is kept.  The arguments and the
-    result are :func:`offset_state`'s.
+    result are :func:`offset_state`'s; ``resteer`` picks its unknowns
+    (:func:`offset_unknowns`), ``J`` is their Jacobian.
     """
-    X, worst = offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points, J)
+    unknowns, max_steps = offset_unknowns(resteer)
+    X, worst = offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, points, J,
+                            unknowns, max_steps)
     if worst < OFFSET_TOLERANCE:
         return X, worst
     R = np.empty(6)
 
-    def balances(unknowns):
+    def balances(values):
         trial = X.copy()
-        trial[_UNKNOWNS] = unknowns
+        trial[unknowns] = values
         residual(trial, P, table, work, points, R)
-        return R[_UNKNOWNS].copy()
+        return R[unknowns].copy()
 
-    best, best_worst = X[_UNKNOWNS].copy(), worst
-    for start in (X_eq[_UNKNOWNS], X_start[_UNKNOWNS], X[_UNKNOWNS]):
+    best, best_worst = X[unknowns].copy(), worst
+    for start in (X_eq[unknowns], X_start[unknowns], X[unknowns]):
         for method in ("hybr", "lm"):
             found = root(balances, start, method=method).x
             found_worst = float(np.max(np.abs(balances(found))))
@@ -274,14 +320,15 @@ def solve_offset_state(X_eq, X_start, offset_m, low_m, high_m, P, table, work, p
         if best_worst < OFFSET_TOLERANCE:
             break
     X = X.copy()
-    X[_UNKNOWNS] = best
-    if best_worst >= OFFSET_TOLERANCE:
+    X[unknowns] = best
+    if resteer and best_worst >= OFFSET_TOLERANCE:
         for start in _turned_starts(X_eq, offset_m):
             turned, turned_worst = offset_state(X_eq, start, offset_m, low_m, high_m, P, table,
-                                                work, points, np.full((4, 4), np.nan))
+                                                work, points, np.full((4, 4), np.nan), unknowns,
+                                                max_steps)
             if turned_worst < best_worst:
                 X, best_worst = turned, turned_worst
             if best_worst < OFFSET_TOLERANCE:
                 break
     residual(X, P, table, work, points, R)  # the points of the state returned
-    return X, _worst(R)
+    return X, _worst(R, unknowns)

@@ -12,7 +12,7 @@ with a stress magnitude ``S`` taken from the FASTSIM solution, either
 
 each floored at zero below its threshold.  The literature needed two
 site-specific parameters, different for rails and wheels.  The energy
-index's defaults, ``alpha = 1.15e6`` cycles/mm and ``beta = 0.528`` (the
+index's defaults, ``alpha = 1.09e6`` cycles/mm and ``beta = 0.528`` (the
 law the simulator uses), are calibrated so that growth net of the
 simulator's wear has the WLRM damage function's turning points
 (:mod:`highfi.damage.growth_calibration`); the stress index's,

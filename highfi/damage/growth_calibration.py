@@ -44,8 +44,8 @@ Examples
 --------
 >>> round(wlrm_consistent_beta(), 3)
 0.528
->>> f"{wlrm_consistent_alpha(2.48e-8):.3g}"
-'1.15e+06'
+>>> f"{wlrm_consistent_alpha(2.62e-8):.3g}"
+'1.09e+06'
 """
 
 from __future__ import annotations

@@ -169,11 +169,11 @@ class DamageParameters:
                                      "SI = 200 MPa", lo=0.0, lo_open=True)
     fatigue_beta_si: float = sourced(2.0, "-", "starting value for calibration", lo=0.0,
                                     lo_open=True)
-    fatigue_alpha_ei: float = sourced(1.15e6, "cycle/mm",
+    fatigue_alpha_ei: float = sourced(1.09e6, "cycle/mm",
                                      "calibrated (highfi.damage.growth_calibration): depth "
                                      "growth equals the chain's wear at the WLRM's balance "
                                      "of 175 N, with the chain's wear under a patch's centre "
-                                     "of 2.48e-8 mm per N of T-gamma and passage (median "
+                                     "of 2.62e-8 mm per N of T-gamma and passage (median "
                                      "over 15-200 N, benchmarks/bench_crack_calibration.py)",
                                      lo=0.0, lo_open=True)
     fatigue_beta_ei: float = sourced(0.528, "-",
