@@ -32,6 +32,7 @@ import math
 import time
 
 import numpy as np
+import pandas as pd
 
 import highfi
 from highfi.dynamics import Track, run
@@ -50,19 +51,25 @@ def speed_kmh(radius_m: float) -> float:
     return min(160.0, math.sqrt((CANT_MM + 70.0) * radius_m / 11.8))
 
 
-def time_domain_shifts_mm(vehicle: str, radius_m: float) -> np.ndarray:
-    """The leading wheelset's shift to the rails over the circular curve, every seed."""
-    shifts = []
+def leading_wheelset_rows(vehicle: str, radius_m: float) -> pd.DataFrame:
+    """The leading wheelset's output rows (both rails) over the circular curve, every seed
+    (:func:`highfi.dynamics.run`'s ``wheels``, the first :data:`SETTLING_M` left out)."""
+    rows = []
     for seed in SEEDS:
         result = run(vehicle, Track.curve(radius_m, CANT_MM, curve_m=CURVE_M,
                                           track_quality="QN1", seed=seed),
                      speed_kmh(radius_m), rail_state="run_in", output_step_m=0.5)
         start, end = [s[1:] for s in result.track.sections if s[0] == "curve"][0]
         wheels = result.wheels
-        chosen = wheels[(wheels.wheelset == 1) & (wheels.rail == "high")
-                        & (wheels.s_m >= start + SETTLING_M) & (wheels.s_m <= end)]
-        shifts.append(chosen.shift_to_rail_mm.to_numpy())
-    return np.concatenate(shifts)
+        rows.append(wheels[(wheels.wheelset == 1) & (wheels.s_m >= start + SETTLING_M)
+                           & (wheels.s_m <= end)])
+    return pd.concat(rows, ignore_index=True)
+
+
+def time_domain_shifts_mm(vehicle: str, radius_m: float) -> np.ndarray:
+    """The leading wheelset's shift to the rails over the circular curve, every seed."""
+    rows = leading_wheelset_rows(vehicle, radius_m)
+    return rows.loc[rows.rail == "high", "shift_to_rail_mm"].to_numpy()
 
 
 def mapped_shifts_mm(vehicle: str, radius_m: float) -> tuple[np.ndarray, float]:

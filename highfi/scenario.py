@@ -189,9 +189,10 @@ class ScenarioResult:
         Per wheel state and offset of the contact scatter: the wheel's label,
         ``offset_mm`` (from the equilibrium, as mapped onto the curve by
         :mod:`highfi.scatter_shape`, before the flange limit), ``weight``
-        (probability), the leading wheelset's
-        ``shift_mm``, whether the offset state's yaw and torque balances were
-        found (``converged``, ``residual``) and the wheel results (T-gamma,
+        (probability), the leading wheelset's ``shift_mm`` and
+        ``angle_of_attack_mrad`` (its yaw: the equilibrium's unless
+        ``ModelAssumptions.scatter_resteers``), whether the offset state's
+        balances were found (``converged``, ``residual``) and the wheel results (T-gamma,
         FI_surf, flange contact, Y/Q).
     wear_depth_mm : dict
         ``"high"`` and ``"low"``: the expected wear depth per axle passage

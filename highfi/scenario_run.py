@@ -165,6 +165,7 @@ class _Run:
                 patches[i][s].append(next(records))
             worst = float(o["worst"])
             summary = {"wheel": wheel.label, "shift_mm": float(o["state"][0] * 1e3),
+                       "angle_of_attack_mrad": float(o["state"][1] * 1e3),
                        "residual": worst, "converged": worst < OFFSET_TOLERANCE,
                        "y_over_q": _y_over_q(o["points"], self.high_load)}
             for i, axle in enumerate(("", "trailing_")):

@@ -17,6 +17,7 @@ from highfi.curving.model import residual
 from highfi.curving_inputs import scenario_curving_parameters
 from highfi.assumptions import ModelAssumptions
 from highfi.rail_damage import RAIL_GRID_MM
+from highfi.dynamics import Track, run
 from highfi.dynamics.scatter_calibration import SEEDS, shift_sigma_mm
 from highfi.scatter import lateral_sigma_for, offset_nodes, read_scatter_table
 from highfi.vehicle import PRESETS, preset
@@ -241,6 +242,31 @@ def test_past_the_end_of_the_equilibriums_branch_the_wheelsets_turn_past_radial(
     for assumptions in (resteering, ModelAssumptions()):
         result = simulate(scenario, assumptions=assumptions)
         assert result.converged and all(node["converged"] for node in result.node_records)
+
+
+def test_held_offsets_give_the_time_domain_tiers_t_gamma():
+    """A freight wagon in R2500 (QN1, 70 mm of deficiency, one new S1002): the
+    quasi-static scatter's T-gamma against the time-domain tier's on the same rails.
+
+    Re-steered at every offset, the stiff bogie yaws as a whole at its tread-side
+    offsets (3.5 mrad at -1.6 mm) and the leading wheelset's T-gamma is about three
+    times the tier's; with the yaws held at the equilibrium's, as the tier's mean
+    angle of attack at a given shift stays (``benchmarks/bench_offset_yaw.py``), it
+    lies within 25 % of it on both rails.
+    """
+    track = Track.curve(2500.0, 80.0, curve_m=300.0, track_quality="QN1", seed=1)
+    result = run("freight", track, 160.0, rail_state="run_in", output_step_m=0.5)
+    start, end = [s[1:] for s in result.track.sections if s[0] == "curve"][0]
+    wheels = result.wheels
+    leading = wheels[(wheels.wheelset == 1) & (wheels.s_m >= start + 30.0) & (wheels.s_m <= end)]
+    dynamic = [leading.loc[leading.rail == rail, "tgamma_N"].mean() for rail in ("high", "low")]
+    scenario = Scenario(vehicle="freight", radius_m=2500.0, cant_mm=80.0, speed_kmh=160.0,
+                        wheel_population="single")
+    for assumptions, low, high in ((ModelAssumptions(), 0.8, 1.25),
+                                   (ModelAssumptions(scatter_resteers=1.0), 2.0, math.inf)):
+        values = simulate(scenario, assumptions=assumptions).values
+        for quasi, reference in zip((values["tgamma_N"], values["low_tgamma_N"]), dynamic):
+            assert low < quasi / reference < high
 
 
 def test_vanishing_scatter_gives_the_single_point_results():
