@@ -118,7 +118,7 @@ def design_against_time_domain() -> None:
     frame = dynamic[[c for c in INPUT_COLUMNS if c in dynamic.columns]].copy()
     frame["wheel_population"] = "single"
     quasi = {name: highfi.simulate_batch(frame, assumptions=a) for name, a in VARIANTS.items()}
-    ok = dynamic.converged.to_numpy(bool)
+    ok = dynamic.converged.to_numpy(bool).copy()
     for result in quasi.values():
         ok &= result.converged.to_numpy(bool)
     print(f"\n3. the paired design ({DESIGN.name}, {len(dynamic)} scenarios, {ok.sum()} converged "

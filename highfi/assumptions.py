@@ -106,9 +106,9 @@ class ModelAssumptions:
     scatter_resteers: float = sourced(
         0.0, "-", "magicwear's choice, against the time-domain tier: at a given shift to the "
         "rails the leading wheelset's mean angle of attack stays at its equilibrium's (QN1, "
-        "every preset); with the yaws held the quasi-static T-gamma of 414 default-space "
-        "scenarios lies x0.97 from the tier's in the median (log-ratio standard deviation "
-        "0.44), re-steered x1.59 (1.37)", lo=0.0, hi=1.0)
+        "every preset); with the yaws held the quasi-static T-gamma of 417 default-space "
+        "scenarios lies x0.98 from the tier's in the median (log-ratio standard deviation "
+        "0.42), re-steered x1.64 (1.33)", lo=0.0, hi=1.0)
 
     def __post_init__(self):
         check_fields(self)

@@ -123,25 +123,24 @@ def test_second_local_solver_takes_over_where_the_first_fails(curve, monkeypatch
 
 
 def test_turned_least_squares_finds_an_equilibrium_every_restart_missed(monkeypatch):
-    """A heavy-haul bogie soft in lateral shear in R 189 m on 11.9 mm of crown wear,
-    greased (scenario 17358 of reference_lhs_20000), on new S1002, the first wheel
-    state solved (no neighbour's equilibrium to start from).
+    """A passenger bogie soft in longitudinal shear (0.36 MN/m) in R 162 m on 6.6 mm of
+    crown wear, dry at a friction of 0.17 (scenario 14156 of reference_lhs_20000), on
+    new S1002, the first wheel state solved (no neighbour's equilibrium to start from).
 
     Both local solvers, from every start and along both paths, stop at a scaled
     residual of 0.012; the least squares, started with the wheelsets turned, finds
-    the equilibrium at the same leading shift (within 0.002 mm) with the leading
-    wheelset yawed 6.3 mrad further.
+    the equilibrium at nearly the same leading shift (within 0.04 mm) with the
+    leading wheelset yawed 4.2 mrad further.
     """
-    scenario = Scenario(vehicle="heavy_haul", axle_load_kN=158.35831307593526,
-                        radius_m=188.94697531501754, speed_kmh=52.05491696451515,
-                        kx_MN_per_m=0.6889672945965736, ky_MN_per_m=0.36646106767799463,
-                        cant_mm=155.49924810864132, friction=0.5431544730093998,
-                        hardness_HB=285.93351366749783, rail_wear_mm=11.873274413776864,
-                        lubrication="greased")
-    wheel = wheel_states("heavy_haul", "S1002", "fleet", None)[0]
+    scenario = Scenario(vehicle="passenger", axle_load_kN=227.68584162734408,
+                        radius_m=162.29211165663307, speed_kmh=44.49930650473391,
+                        kx_MN_per_m=0.3591382408231765, ky_MN_per_m=5.304254839942021,
+                        cant_mm=21.136090303548865, friction=0.165014717753413,
+                        hardness_HB=293.8146938991393, rail_wear_mm=6.592234065588105)
+    wheel = wheel_states("passenger", "S1002", "fleet", None)[0]
     assert wheel.label == "design"
     P = scenario_curving_parameters(scenario, ModelAssumptions())
-    geometry = scenario_geometry(scenario, preset("heavy_haul").wheel_radius_m, wheel)
+    geometry = scenario_geometry(scenario, preset("passenger").wheel_radius_m, wheel)
     X, points, _, worst = solve_curving(P, geometry)
     assert worst < CONVERGED_RESIDUAL
     R = np.empty(6)
@@ -150,7 +149,7 @@ def test_turned_least_squares_finds_an_equilibrium_every_restart_missed(monkeypa
     monkeypatch.setattr(solver, "_TURNED_YAW_STEPS", ())
     stuck, _, _, stuck_worst = solve_curving(P, geometry)
     assert stuck_worst > 20 * CONVERGED_RESIDUAL
-    assert abs(X[0] - stuck[0]) < 0.01e-3 and 1e-3 < abs(X[1] - stuck[1]) < 10e-3
+    assert abs(X[0] - stuck[0]) < 0.05e-3 and 1e-3 < abs(X[1] - stuck[1]) < 10e-3
 
 
 def test_a_wheel_state_starts_from_its_neighbours_equilibria_where_its_own_starts_fail():

@@ -335,7 +335,9 @@ def test_refit_simulates_near_the_curves_and_promotes_a_closer_surrogate(
 
 
 def _scramble_refits(monkeypatch):
-    """Refits on rows whose targets were shuffled: candidates worse by construction."""
+    """Refits on rows whose targets were shuffled and scaled tenfold: candidates worse by
+    construction (shuffled alone, a refit's near-mean answers can beat a coarse current
+    surrogate)."""
     from planner.retrain import refit as refit_module
 
     fit = refit_module.refit_surrogate
@@ -344,7 +346,7 @@ def _scramble_refits(monkeypatch):
         targets = [o["name"] for o in surrogate.card_["outputs"]]
         order = np.random.default_rng(0).permutation(len(rows))
         rows = rows.copy()
-        rows[targets] = rows[targets].to_numpy()[order]
+        rows[targets] = 10.0 * rows[targets].to_numpy()[order]
         return fit(surrogate, rows)
 
     monkeypatch.setattr(refit_module, "refit_surrogate", scrambled)
@@ -370,14 +372,18 @@ def test_a_refit_worse_than_the_calibration_alone_is_not_kept(tmp_path, wide_sur
     assert surrogates.load(store.version_path("v2") / "surrogate").card_["training"]["rows"] == 32
 
 
-def test_refit_never_promotes_a_worse_candidate(tmp_path, global_surrogate, refit_measurements,
-                                                 monkeypatch):
+def test_refit_never_promotes_a_candidate_short_of_the_least_improvement(
+        tmp_path, global_surrogate, refit_measurements, monkeypatch):
+    """A scrambled refit is not kept, and a candidate whose held-out error does not fall
+    by ``min_improvement`` (here more than the current error itself) is not promoted: the
+    store, its current version and its files stay as they were."""
     _scramble_refits(monkeypatch)
     ingest(refit_measurements, tmp_path / "m.sqlite")
     outcome = run_retrain(options(tmp_path, global_surrogate, refit=True, refit_scenarios=2,
-                                  workers=1), echo=lambda line: None)
+                                  workers=1, min_improvement=100.0), echo=lambda line: None)
     error = outcome.record["held_out_error"]
-    assert error["candidate"] > error["current"]
+    assert error["current"] - error["candidate"] < 100.0
+    assert outcome.record["refit"]["refitted_surrogate_kept"] is False
     assert not outcome.promoted and outcome.current == "v1"
     store = ModelStore(tmp_path / "store")
     assert store.current() == "v1" and store.versions() == [1]

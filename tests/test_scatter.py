@@ -249,7 +249,7 @@ def test_held_offsets_give_the_time_domain_tiers_t_gamma():
     quasi-static scatter's T-gamma against the time-domain tier's on the same rails.
 
     Re-steered at every offset, the stiff bogie yaws as a whole at its tread-side
-    offsets (3.5 mrad at -1.6 mm) and the leading wheelset's T-gamma is about three
+    offsets (3.4 mrad at -1.3 mm) and the leading wheelset's T-gamma is about three
     times the tier's; with the yaws held at the equilibrium's, as the tier's mean
     angle of attack at a given shift stays (``benchmarks/bench_offset_yaw.py``), it
     lies within 25 % of it on both rails.

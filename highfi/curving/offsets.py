@@ -17,12 +17,12 @@ moving, and its yaw follows its lateral velocity, not its shift.  In the
 time-domain tier (:mod:`highfi.dynamics`, QN1) the leading wheelset's mean
 angle of attack at a given shift to the rails stays at its equilibrium's
 across the spread (freight wagon in R2500: 0.03-0.18 mrad over shifts of
--2.4 to +3.8 mm, equilibrium 0.10 mrad), while the quasi-statically
-re-steered bogie yaws by 3.5 mrad at -1.6 mm and its T-gamma rises to
-140 N against the tier's 11 N.  Held, the quasi-static T-gamma of 414
-default-space scenarios lies within x0.97 of the tier's in the median
-(standard deviation of the log ratio 0.44; re-steered x1.59 and 1.37;
-``benchmarks/bench_fidelity.py``).  The shift cannot pass flange contact
+-2.3 to +3.9 mm, equilibrium 0.11 mrad), while the quasi-statically
+re-steered bogie yaws by 3.4 mrad at -1.3 mm and its T-gamma rises to
+134 N against the tier's 11 N.  Held, the quasi-static T-gamma of 417
+default-space scenarios lies x0.98 from the tier's in the median
+(standard deviation of the log ratio 0.42; re-steered x1.64 and 1.33;
+``benchmarks/bench_offset_yaw.py``).  The shift cannot pass flange contact
 (:func:`flange_limits_mm`): an offset that would press the flange further
 into the rail leaves the wheelset in flange contact, so the probability of
 every larger offset is carried by the flange-contact state.

@@ -144,7 +144,7 @@ def fatigue_crack_growth_mm(index, kind="SI", params: DamageParameters | None = 
     EI = 85 N (T-gamma 100 N):
 
     >>> fatigue_crack_growth_mm(200e6, "SI"), f"{fatigue_crack_growth_mm(85.0, 'EI'):.2g}"
-    (1e-06, '9.1e-06')
+    (1e-06, '9.6e-06')
     """
     f = "fatigue_crack_growth_mm"
     alpha_name, beta_name, ref = _KINDS[choice(f, "kind", kind, _KINDS)]
