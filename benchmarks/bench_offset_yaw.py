@@ -33,6 +33,7 @@ Run: ``python benchmarks/bench_offset_yaw.py [--vehicle freight] [--radius 2500]
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import time
 from pathlib import Path
@@ -51,6 +52,8 @@ VARIANTS = {"held": ModelAssumptions(), "re-steered": ModelAssumptions(scatter_r
 TARGETS = ("tgamma_N", "wear_area_mm2", "natural_wear_mm_per_MGT", "crack_growth_mm_per_MGT",
            "di_per_axle")
 BINS = 7
+#: The time-domain runs of a curve, made once: parts 1 and 2 both use the freight's R2500.
+curve_rows = functools.lru_cache(maxsize=None)(leading_wheelset_rows)
 
 
 def curve_scenario(vehicle: str, radius_m: float) -> highfi.Scenario:
@@ -60,7 +63,7 @@ def curve_scenario(vehicle: str, radius_m: float) -> highfi.Scenario:
 
 
 def why(vehicle: str, radius_m: float) -> None:
-    rows = leading_wheelset_rows(vehicle, radius_m)
+    rows = curve_rows(vehicle, radius_m)
     high = rows[rows.rail == "high"]
     edges = np.quantile(high.shift_to_rail_mm, np.linspace(0.0, 1.0, BINS + 1))
     bins = np.digitize(high.shift_to_rail_mm, edges[1:-1])
@@ -97,7 +100,7 @@ def presets_against_time_domain() -> None:
     logs = {name: [] for name in VARIANTS}
     for vehicle in PRESETS:
         for radius in RADII_M:
-            rows = leading_wheelset_rows(vehicle, radius)
+            rows = curve_rows(vehicle, radius)
             dynamic = [rows.loc[rows.rail == rail, "tgamma_N"].mean() for rail in ("high", "low")]
             line = f"| {vehicle} | {radius:.0f} | {dynamic[0]:.1f} / {dynamic[1]:.1f} |"
             for name, assumptions in VARIANTS.items():
